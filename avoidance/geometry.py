@@ -36,7 +36,7 @@ def point_segment_distance(points: np.ndarray, seg_a: np.ndarray, seg_b: np.ndar
 def polygon_edges(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The polygon's edges as segments (start points, end points), each (K, 2)."""
     v = as_points(vertices)
-    return v, np.roll(v, -1, axis=0)
+    return v, np.concatenate((v[1:], v[:1]))  # np.roll's generality costs 10x on these small arrays
 
 
 def polygons_edges(polygons: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
@@ -151,7 +151,7 @@ class PolygonSet:
         self._counts = counts
         if n:
             self.seg_a = np.concatenate(self.polygons)
-            self.seg_b = np.concatenate([np.roll(p, -1, axis=0) for p in self.polygons])
+            self.seg_b = np.concatenate([np.concatenate((p[1:], p[:1])) for p in self.polygons])
         else:
             self.seg_a = self.seg_b = np.zeros((0, 2))
         self._edge = self.seg_b - self.seg_a

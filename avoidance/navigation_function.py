@@ -139,6 +139,22 @@ def log_potential(fld: DipolarField, points: np.ndarray) -> np.ndarray:
         return ln_gamma - ln_b / fld.k
 
 
+def _log_potential_at(fld: DipolarField, x_m: float, y_m: float) -> float:
+    """``log_potential`` at one point with the 1-D complex sums of ``_heading_rate_beta`` (rollouts)."""
+    rx, ry = x_m - float(fld.target_xy[0]), y_m - float(fld.target_xy[1])
+    s = rx * float(fld._j_d[0]) + ry * float(fld._j_d[1])
+    wx, wy = x_m - float(fld.center_xy[0]), y_m - float(fld.center_xy[1])
+    beta_0 = fld.r_world_m**2 - (wx * wx + wy * wy)
+    ap = complex(x_m, y_m) - fld._a_c
+    t = np.minimum(np.maximum((ap * fld._ab_conj).real * fld._inv_len2, 0.0), 1.0)
+    e = ap - t * fld._ab_c
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ln_beta = float(np.log(e.real * e.real + e.imag * e.imag).sum())
+        ln_b = math.log(fld.eps_m2 + s * s) + (math.log(beta_0) if beta_0 > 0.0 else math.nan) + ln_beta
+    gamma = rx * rx + ry * ry
+    return (math.log(gamma) if gamma > 0.0 else -math.inf) - ln_b / fld.k
+
+
 def ln_phi(fld: DipolarField, points: np.ndarray) -> np.ndarray:
     """ln phi at each point, shape (N,), computed as -softplus(ln B - k ln gamma) / k.
 

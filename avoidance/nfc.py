@@ -28,7 +28,7 @@ from avoidance.geometry import (
     segments_intersect,
 )
 from avoidance.interface import VehicleSpec
-from avoidance.navigation_function import DipolarField, _yaw_rate_and_beta, log_potential
+from avoidance.navigation_function import DipolarField, _log_potential_at, _yaw_rate_and_beta
 
 ROLLOUT_STATUSES = ("arrived", "too_close", "trapped", "not_converged", "overshot", "left_workspace", "too_long")
 
@@ -396,7 +396,7 @@ def rollout(
             break
         if t >= next_check_s:
             next_check_s += 1.0
-            v = float(log_potential(fld, np.array([x, y]))[0])
+            v = _log_potential_at(fld, x, y)
             if v < best_v - config.progress_tol:
                 best_v, best_t = v, t
             elif t - best_t > config.progress_window_s:

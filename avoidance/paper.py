@@ -66,6 +66,12 @@ class PaperConfig:
         mapped obstacle this close, not only when a turning circle does (``_collision_course``). 20 m is
         ten turning radii and well inside the 50 m the sounder sees: time to plan round before the arms of a
         U are beside the vehicle. 0 gives the circles-only test.
+    scan_amplitude_deg, scan_period_s: not in the paper. A sinusoidal yaw-rate term
+        ``A w cos(w t)`` (w = 2 pi / period) added to every mode's nominal rate, before the SC's guard,
+        so the sounder's 10 degree cone sweeps a wider sector ahead (about +-A heading in open loop, less
+        under the heading law's feedback). A fixed cone only maps what lies on the track; the collisions
+        left on the MuJoCo hull are with obstacle parts mapped < 3 s before contact or never. 0 (default)
+        is the paper's method; ``paper-scan`` sets it (``scanning_paper_controller``).
     """
 
     mapping: MappingConfig | None = None
@@ -75,11 +81,16 @@ class PaperConfig:
     close_m: float = 0.25
     replan_interval_s: float = 2.0
     course_lookahead_m: float = 20.0
+    scan_amplitude_deg: float = 0.0
+    scan_period_s: float = 6.0
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.course_lookahead_m) and self.course_lookahead_m >= 0.0):
             raise ValueError(f"PaperConfig.course_lookahead_m={self.course_lookahead_m!r} must be >= 0")
-        for name in ("heading_gain_per_s", "close_m", "replan_interval_s"):
+        if not (math.isfinite(self.scan_amplitude_deg) and 0.0 <= self.scan_amplitude_deg <= 45.0):
+            raise ValueError(f"PaperConfig.scan_amplitude_deg={self.scan_amplitude_deg!r} must be in [0, 45] "
+                             "(0 turns the weave off)")
+        for name in ("heading_gain_per_s", "close_m", "replan_interval_s", "scan_period_s"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise ValueError(f"PaperConfig.{name}={value!r} must be a finite number > 0")
@@ -135,6 +146,8 @@ class PaperController:
         else:
             nominal = self._toward_goal(obs)
 
+        if self.config.scan_amplitude_deg > 0.0:
+            nominal += self._weave_rate(obs.time_s)
         w = self.sc.step(obs.x_m, obs.y_m, obs.yaw_rad, nominal, self._prepared, task.goal_xy)
         if self.mode is SupervisorMode.STRAIGHT_AHEAD and polygons:
             if not self.sc.safe:
@@ -144,8 +157,12 @@ class PaperController:
         elif self.mode is SupervisorMode.NFC and self.sc.mode.avoiding:
             self._set_mode(SupervisorMode.SAFE_CONTROLLER, "safe controller engaged a manoeuvre")
         elif self.mode is SupervisorMode.SAFE_CONTROLLER and self.sc.safe and obs.time_s >= self._next_plan_s:
-            self._try_plan(obs)  # after a failed plan, hold the heading under the guard until the next try
+            self._try_plan(obs)
         return Command(w, task.vehicle.cruise_speed_mps)
+
+    def _weave_rate(self, time_s: float) -> float:
+        omega = 2.0 * math.pi / self.config.scan_period_s
+        return math.radians(self.config.scan_amplitude_deg) * omega * math.cos(omega * time_s)
 
     def telemetry(self) -> dict:
         sc = self.sc
@@ -230,6 +247,11 @@ class PaperController:
             self._set_mode(SupervisorMode.SAFE_CONTROLLER, "a new obstacle blocks the path")
 
     def _try_plan(self, obs: Observation) -> None:
+        """Plan round the map (NFC), or on failure go back to SA and wait ``replan_interval_s``.
+
+        After a failure SA steers for the goal again; if that route is still a collision course the next
+        step re-enters the SC, which holds the heading until the next try.
+        """
         task, cfg = self._task, self.config
         result = plan(obs.x_m, obs.y_m, obs.yaw_rad, task.goal_xy, self._polygons, task.vehicle, cfg.nf)
         self.last_plan_reason = result.reason
@@ -269,6 +291,11 @@ class _LazyArcs(Mapping):
 
     def __len__(self) -> int:
         return 2
+
+
+def scanning_paper_controller() -> PaperController:
+    """``paper-scan``: the paper's method plus a +-20 degree, 6 s yaw weave that widens what the cone maps."""
+    return PaperController(PaperConfig(scan_amplitude_deg=20.0, scan_period_s=6.0))
 
 
 def paper_swept_clearance_m(task: Task, config: PaperConfig = PaperConfig()) -> float:

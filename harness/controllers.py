@@ -15,26 +15,20 @@ from collections.abc import Callable
 
 from avoidance.baselines import StraightController
 from avoidance.interface import Controller
+from avoidance.paper import PaperController, scanning_paper_controller
+from avoidance.vfh import VFHController
 
 ControllerFactory = Callable[[], Controller]
 
 
 def _registry() -> dict[str, ControllerFactory]:
-    """Built-in controllers by name (a function, so optional ones can import lazily)."""
-    registry: dict[str, ControllerFactory] = {"straight": StraightController}
-    try:
-        from avoidance.paper import PaperController
-    except ImportError:  # the paper's method lands in issue 6
-        pass
-    else:
-        registry["paper"] = PaperController
-    try:
-        from avoidance.vfh import VFHController
-    except ImportError:
-        pass
-    else:
-        registry["vfh"] = VFHController
-    return registry
+    """Built-in controllers by name."""
+    return {
+        "straight": StraightController,
+        "paper": PaperController,
+        "paper-scan": scanning_paper_controller,
+        "vfh": VFHController,
+    }
 
 
 def controller_names() -> list[str]:
@@ -42,7 +36,7 @@ def controller_names() -> list[str]:
 
 
 def default_controller() -> str:
-    return "paper" if "paper" in _registry() else "straight"
+    return "paper"
 
 
 class ControllerSpecError(ValueError):

@@ -127,6 +127,18 @@ def test_single_point_fast_path_matches_the_vectorised_reference():
         assert beta == pytest.approx(bn, rel=1e-12)
 
 
+def test_single_point_log_potential_matches_the_vectorised_one():
+    """The rollout's progress check samples v through the 1-D path; it must be the same function."""
+    rng = np.random.default_rng(6)
+    a, b = random_segments(rng, 100)
+    fld = nf.DipolarField(np.array([110.0, -15.0]), -0.13, a, b, np.array([50.0, 0.0]), 120.0, 200.0)
+    pts = free_points(fld, rng, 50)
+    ref = nf.log_potential(fld, pts)
+    fast = np.array([nf._log_potential_at(fld, p[0], p[1]) for p in pts])
+    np.testing.assert_allclose(fast, ref, rtol=1e-13, atol=1e-12)
+    assert nf._log_potential_at(fld, 110.0, -15.0) == -math.inf
+
+
 def test_heading_rate_is_the_derivative_of_psi_h_along_the_motion():
     fld = two_box_field(k=8.0)
     x, y, yaw, speed, dt = 4.0, -3.0, 0.5, 1.0, 1e-6
