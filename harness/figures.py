@@ -181,9 +181,11 @@ def summary_chart(summary: Sequence[dict], path: pathlib.Path, style: FigureStyl
                 kwargs = {"yerr": np.clip(np.vstack([values - low, high - values]), 0.0, None), "capsize": 2,
                           "ecolor": "0.3"}  # clipped: the Wilson bound may round a hair past the rate
             bars = ax.bar(x + offset, values, width, label=f"{controller} / {plant}", **kwargs)
-            ax.bar_label(bars, labels=["" if np.isnan(v) else f"{v:.0%}" for v in values], fontsize=6, padding=1)
+            # Upright labels overlap once bars are narrower than "100%": turn them with more than 3 series.
+            ax.bar_label(bars, labels=["" if np.isnan(v) else f"{v:.0%}" for v in values], fontsize=6, padding=1,
+                         rotation=90 if len(series) > 3 else 0)
         ax.set_xticks(x, suites, rotation=30, ha="right", fontsize=7)
-        ax.set_ylim(0.0, 1.05)
+        ax.set_ylim(0.0, 1.05 if len(series) <= 3 else 1.15)
         ax.set_title(title, fontsize=9)
         ax.tick_params(labelsize=7)
         ax.grid(True, axis="y", linewidth=0.3, alpha=0.5)
