@@ -31,6 +31,7 @@ from harness.episode import EpisodeSpec, run_episode
 from harness.plant import PlantConfig, plant_names
 from harness.results import RUN_JSON, EpisodeLog, format_table, row_key, summarize, write_atomic, write_summaries
 from harness.scenario import Scenario, ScenarioError, load_scenario
+from harness.sonar import SonarNoise
 
 DEFAULT_SUITES = ("paper-multi", "paper-single")
 DEFAULT_SEEDS = "0-4"
@@ -71,11 +72,14 @@ class Plan:
     episodes: list[tuple[str, int, str, str, Scenario | None]]  # suite, seed, controller, plant, file scenario
     plant_config: PlantConfig
     time_limit_s: float | None
+    current_mps: tuple[float, float] | None = None  # --current: replaces every world's water velocity
 
     def fingerprint(self) -> str:
         """What must match for a folder to be resumed: the configuration, not the episode list."""
-        text = json.dumps({"plant_config": dataclasses.asdict(self.plant_config),
-                           "time_limit_s": self.time_limit_s}, sort_keys=True, default=repr)
+        settings = {"plant_config": dataclasses.asdict(self.plant_config), "time_limit_s": self.time_limit_s}
+        if self.current_mps is not None:  # only when given, so folders made before --current still resume
+            settings["current_mps"] = list(self.current_mps)
+        text = json.dumps(settings, sort_keys=True, default=repr)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
@@ -90,7 +94,8 @@ def _episode_key(item) -> tuple:
     return (suite, name, seed, controller, plant)
 
 
-def _run_one(item, plant_config: PlantConfig, time_limit_s: float | None, outputs=None) -> dict:
+def _run_one(item, plant_config: PlantConfig, time_limit_s: float | None, outputs=None,
+             current_mps: tuple[float, float] | None = None) -> dict:
     """Worker body: build the world (suite worlds are generated here, in parallel) and run it.
 
     ``outputs`` (a ``harness.recording.EpisodeOutputs``, only with --rerun/--figures) records the episode
@@ -109,6 +114,8 @@ def _run_one(item, plant_config: PlantConfig, time_limit_s: float | None, output
                     "time_to_goal_s": None, "error": f"{type(exc).__name__}: {exc}", "wall_time_s": 0.0}
     elif scenario.reference_path_m is None:
         scenario = _with_reference_path(scenario)
+    if current_mps is not None:
+        scenario = dataclasses.replace(scenario, current_mps=current_mps)
     spec = EpisodeSpec(suite=suite, scenario=scenario, seed=seed, controller=controller, plant=plant,
                        plant_config=plant_config, time_limit_s=time_limit_s)
     setup = time.perf_counter() - setup_start
@@ -177,6 +184,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--time-limit", type=float, metavar="S",
                    help="seconds of simulated time per episode (default: the scenario's, 60 s + 4 x the "
                         "straight-line distance at 1 m/s)")
+    p.add_argument("--sonar-noise", metavar="SPEC",
+                   help="the echo sounder's error model: 'ideal' (no error), or NAME=VALUE pairs separated by "
+                        "commas over range_sigma_m, range_sigma_frac, outlier_rate, dropout_rate, "
+                        "multipath_share, zero_share, starting from the defaults (0.05, 0.01, 0.05, 0.05, 0.6, "
+                        "0.2); e.g. outlier_rate=0.2,dropout_rate=0.1. A scenario file's own sonar block still "
+                        "sets the fields it names")
+    p.add_argument("--current", metavar="VX,VY",
+                   help="water current in m/s (world frame, east and north) for every world, replacing the "
+                        "scenario's; e.g. 0,0.3 for 0.3 m/s northward. The Dubins plant drifts with it")
     p.add_argument("--rerun", action="store_true",
                    help="write a Rerun recording per episode: <out>/rrd/<suite>-<seed>-<controller>-<plant>.rrd "
                         "(open with `rerun FILE.rrd`)")
@@ -231,7 +247,48 @@ def _plan(args: argparse.Namespace) -> Plan:
         items += [(suite, seed, c, p, None) for seed in seeds for c in controllers for p in plants]
     for scenario in files:
         items += [("file", seed, c, p, scenario) for seed in seeds for c in controllers for p in plants]
-    return Plan(episodes=items, plant_config=PlantConfig(), time_limit_s=args.time_limit)
+    plant_config = PlantConfig(noise=parse_sonar_noise(args.sonar_noise)) if args.sonar_noise else PlantConfig()
+    current = parse_current(args.current) if args.current is not None else None
+    return Plan(episodes=items, plant_config=plant_config, time_limit_s=args.time_limit, current_mps=current)
+
+
+NOISE_FIELDS = ("range_sigma_m", "range_sigma_frac", "outlier_rate", "dropout_rate", "multipath_share", "zero_share")
+
+
+def parse_sonar_noise(text: str) -> SonarNoise:
+    """``ideal`` or ``name=value,...`` over ``SonarNoise``'s fields, from its defaults."""
+    if text.strip() == "ideal":
+        return SonarNoise.ideal()
+    changes: dict[str, float] = {}
+    for part in text.split(","):
+        name, sep, value = part.strip().partition("=")
+        if not sep or name not in NOISE_FIELDS:
+            raise UsageError(f"--sonar-noise {text!r}: {part.strip()!r} is not NAME=VALUE with NAME one of "
+                             f"{', '.join(NOISE_FIELDS)}; or give 'ideal'")
+        try:
+            changes[name] = float(value)
+        except ValueError:
+            raise UsageError(f"--sonar-noise {text!r}: {name}={value!r} is not a number") from None
+    try:
+        return SonarNoise(**changes)
+    except ValueError as exc:
+        raise UsageError(f"--sonar-noise {text!r}: {exc}") from None
+
+
+MAX_CURRENT_MPS = 2.0  # twice the cruise speed: beyond it no controller can make headway
+
+
+def parse_current(text: str) -> tuple[float, float]:
+    parts = text.split(",")
+    try:
+        vx, vy = (float(v) for v in parts)
+    except ValueError:
+        raise UsageError(f"--current {text!r}: give two numbers VX,VY in m/s, e.g. 0,0.3") from None
+    speed = (vx * vx + vy * vy) ** 0.5
+    if not speed <= MAX_CURRENT_MPS:
+        raise UsageError(f"--current {text!r}: {speed:g} m/s is not a current up to {MAX_CURRENT_MPS:g} m/s "
+                         "(the hull cruises at 1 m/s); give a smaller one")
+    return (vx + 0.0, vy + 0.0)
 
 
 def _versions() -> dict:
@@ -286,6 +343,7 @@ def _write_run_json(out: pathlib.Path, argv: Sequence[str], plan: Plan, resumed:
         "configuration": {
             "plant_config": dataclasses.asdict(plan.plant_config),
             "time_limit_s": plan.time_limit_s,
+            "current_mps": None if plan.current_mps is None else list(plan.current_mps),
             "suites": sorted({e[0] for e in plan.episodes}),
             "controllers": sorted({e[2] for e in plan.episodes}),
             "plants": sorted({e[3] for e in plan.episodes}),
@@ -351,7 +409,7 @@ def run(argv: Sequence[str]) -> int:
             _run_ray(todo, plan, args.workers, args.ray_address, log, progress, outputs)
         elif args.workers == 1 or len(todo) <= 1:
             for item in todo:
-                row = _run_one(item, plan.plant_config, plan.time_limit_s, outputs)
+                row = _run_one(item, plan.plant_config, plan.time_limit_s, outputs, plan.current_mps)
                 log.append(row)
                 progress.update(row)
         else:
@@ -381,11 +439,12 @@ def _run_pool(todo, plan: Plan, workers: int, log: EpisodeLog, progress: _Progre
     for var in THREAD_VARIABLES:  # inherited by the workers, which load BLAS after they start
         os.environ[var] = "1"
     context = get_context("forkserver")
+    shared = (plan.plant_config, plan.time_limit_s, outputs, plan.current_mps)
     with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_worker_init) as pool:
         pending = set()
         queue = iter(todo)
         for item in queue:  # keep twice as many in flight as workers: no idle core, little lost on a kill
-            pending.add(pool.submit(_run_one, item, plan.plant_config, plan.time_limit_s, outputs))
+            pending.add(pool.submit(_run_one, item, *shared))
             if len(pending) >= 2 * workers:
                 break
         while pending:
@@ -396,7 +455,7 @@ def _run_pool(todo, plan: Plan, workers: int, log: EpisodeLog, progress: _Progre
                 progress.update(row)
                 nxt = next(queue, None)
                 if nxt is not None:
-                    pending.add(pool.submit(_run_one, nxt, plan.plant_config, plan.time_limit_s, outputs))
+                    pending.add(pool.submit(_run_one, nxt, *shared))
 
 
 def _run_ray(todo, plan: Plan, workers: int, address: str | None, log: EpisodeLog, progress: _Progress,
@@ -421,7 +480,7 @@ def _run_ray(todo, plan: Plan, workers: int, address: str | None, log: EpisodeLo
         queue = iter(todo)
         pending = []
         for item in queue:
-            pending.append(task.remote(item, plan.plant_config, plan.time_limit_s, outputs))
+            pending.append(task.remote(item, plan.plant_config, plan.time_limit_s, outputs, plan.current_mps))
             if len(pending) >= in_flight:
                 break
         while pending:
@@ -431,7 +490,7 @@ def _run_ray(todo, plan: Plan, workers: int, address: str | None, log: EpisodeLo
             progress.update(row)
             nxt = next(queue, None)
             if nxt is not None:
-                pending.append(task.remote(nxt, plan.plant_config, plan.time_limit_s, outputs))
+                pending.append(task.remote(nxt, plan.plant_config, plan.time_limit_s, outputs, plan.current_mps))
     finally:
         if started:
             ray.shutdown()

@@ -323,7 +323,8 @@ class DubinsPlant(_WorldPlant):
     """The ideal vehicle of eq. (1): commanded speed, yaw rate clipped to w_max, no dynamics.
 
     The hull is posed kinematically in the same world (level, at the scenario depth), so the sonar rays
-    and the contacts are computed exactly as for the MuJoCo hull.
+    and the contacts are computed exactly as for the MuJoCo hull. In a current it moves with the water:
+    eq. (1) through the water plus the current's displacement (the paper's model has no current).
     """
 
     kind = "dubins"
@@ -331,6 +332,8 @@ class DubinsPlant(_WorldPlant):
     def __init__(self, scenario, config: PlantConfig, sonar_rng: np.random.Generator,
                  vehicle: VehicleSpec) -> None:
         super().__init__(scenario, config, sonar_rng, vehicle)
+        self._current = (float(scenario.current_mps[0]), float(scenario.current_mps[1]))
+        self._drifts = self._current != (0.0, 0.0)
         self.reset()
 
     def reset(self) -> Observation:
@@ -374,6 +377,9 @@ class DubinsPlant(_WorldPlant):
             if not (ping or s == end or (near and s > start)):
                 continue
             self._state = dubins_step(x0, y0, yaw0, speed, yaw_rate, (s - start) * dt)
+            if self._drifts:
+                x, y, yaw = self._state
+                self._state = (x + self._current[0] * (s - start) * dt, y + self._current[1] * (s - start) * dt, yaw)
             self._pose(*self._state)
             d.time = s * dt
             if ping:

@@ -103,6 +103,12 @@ def test_resume_after_sigkill_completes_without_duplicates(tmp_path):
     (["--workers", "0"], "at least 1 worker"),
     (["--time-limit", "-5"], "positive number of seconds"),
     (["--scenario", "/no/such/file.json"], "/no/such/file.json: cannot be read"),
+    (["--sonar-noise", "sigma=1"], "'sigma=1' is not NAME=VALUE with NAME one of range_sigma_m"),
+    (["--sonar-noise", "outlier_rate=x"], "outlier_rate='x' is not a number"),
+    (["--sonar-noise", "dropout_rate=1.5"], "dropout_rate=1.5 is a probability: use 0..1"),
+    (["--current", "0.3"], "give two numbers VX,VY in m/s"),
+    (["--current", "0,2.5"], "2.5 m/s is not a current up to 2 m/s"),
+    (["--current", "nan,0"], "is not a current up to 2 m/s"),
 ])
 def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys, args, message):
     out = tmp_path / "out"
@@ -149,6 +155,32 @@ def test_plugin_controller_runs_beside_a_registered_one(tmp_path):
     (row,) = rows_of(out)
     assert row["outcome"] == "timeout" and row["mode_time_s"] == {"circling": pytest.approx(30.0)}
     assert row["net_turns"] == pytest.approx(30 * 0.6 / (2 * 3.141592653589793), rel=1e-3)
+
+
+def test_sonar_noise_and_current_reach_the_episode_and_keep_a_folder_apart(tmp_path, capsys):
+    base = ["--scenario", str(scenario_file(tmp_path)), "--seeds", "0", "--plant", "dubins", "--quiet"]
+    assert main([*base, "--out", str(tmp_path / "a")]) == 0
+    assert main([*base, "--sonar-noise", "ideal", "--current", "0,0.2", "--out", str(tmp_path / "b")]) == 0
+    (a,), (b,) = rows_of(tmp_path / "a"), rows_of(tmp_path / "b")
+    assert a["config_hash"] != b["config_hash"] and a["path_length_m"] != b["path_length_m"]
+    run = json.loads((tmp_path / "b" / RUN_JSON).read_text())["configuration"]
+    assert run["current_mps"] == [0.0, 0.2]
+    assert run["plant_config"]["noise"]["outlier_rate"] == 0.0 and run["plant_config"]["noise"]["range_sigma_m"] == 0.0
+    # Another noise setting cannot resume into b: its rows would mix two configurations.
+    assert main([*base, "--current", "0,0.2", "--out", str(tmp_path / "b")]) == 2
+    assert "another configuration" in capsys.readouterr().err
+    # The same settings resume (nothing to do) and leave the row as it was.
+    assert main([*base, "--sonar-noise", "ideal", "--current", "0,0.2", "--out", str(tmp_path / "b")]) == 0
+    assert rows_of(tmp_path / "b") == [b]
+
+
+def test_sonar_noise_spec_starts_from_the_defaults():
+    from harness.evaluate import parse_sonar_noise
+    from harness.sonar import SonarNoise
+
+    noise = parse_sonar_noise("outlier_rate=0.2, range_sigma_frac=0.03")
+    assert noise == SonarNoise(outlier_rate=0.2, range_sigma_frac=0.03)
+    assert parse_sonar_noise("ideal") == SonarNoise.ideal()
 
 
 def test_parse_seeds():

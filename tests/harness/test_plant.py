@@ -230,3 +230,17 @@ def test_cone_cast_equals_the_mjcf_rangefinder():
         assert np.all((cast[~hit] < 0.0) | (cast[~hit] > 50.0))
         seen += int(hit.sum())
     assert seen > 100  # the poses really look at the obstacles
+
+
+@pytest.mark.parametrize("kind", ["mujoco", "dubins"])
+def test_cross_current_drifts_the_hull_sideways(kind):
+    """0.3 m/s northward across an eastward track: the Dubins vehicle moves with the water exactly; the
+    hull, whose yaw-rate loop holds the heading but nothing holds its track, is carried with it too."""
+    still = fly(plant_in(world(), kind=kind), 20.0)
+    drift = fly(plant_in(world(current_mps=(0.0, 0.3)), kind=kind), 20.0)
+    dy = drift[-1, 2] - still[-1, 2]
+    if kind == "dubins":
+        assert dy == pytest.approx(0.3 * 20.0, rel=1e-9)
+    else:
+        assert 0.6 * 0.3 * 20.0 < dy < 1.05 * 0.3 * 20.0
+    assert drift[-1, 1] == pytest.approx(still[-1, 1], abs=0.5)  # still making ~1 m/s east
