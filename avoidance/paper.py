@@ -3,13 +3,18 @@
 Sec. III.D, Fig. 6. Three modes:
 
 - Straight Ahead (SA): head for the goal. U (the map holds an obstacle and the state is unsafe: the
-  safe controller has left Test) switches to SC.
+  safe controller has left Test, or the straight route meets a mapped obstacle within
+  ``course_lookahead_m``, the paper's "collision course") switches to SC.
 - Safe Controller (SC): hold the heading, collecting echoes, while the automaton of Fig. 5 keeps a
   viable manoeuvre in reserve and engages it when it must. When the state is safe again (U false), the
-  NFC plans a path around the mapped obstacles to an intermediate point between the vehicle and the goal.
+  NFC plans a path around the mapped obstacles to an intermediate point between the vehicle and the goal;
+  a failed plan goes back to SA and is retried after ``replan_interval_s``.
 - Navigation Function Controller (NFC): track that path. U turns true again when a newly mapped obstacle
-  invalidates the path or the vehicle comes too close to a mapped obstacle: back to SC. At the end of the
-  path (P false): back to SA.
+  invalidates the path, the path is used up, the vehicle comes too close to a mapped obstacle, or the
+  safe controller engages a manoeuvre: back to SC. At the end of the path (P false): back to SA.
+
+With ``scan_amplitude_deg`` > 0 (``paper-scan``, not in the paper) a yaw weave is added to every mode's
+nominal rate.
 
 The safe controller runs in every mode as the guard of the commanded yaw rate: whatever the supervisor
 intends, a manoeuvre that keeps the vehicle out of the known obstacles stays viable (the paper's
@@ -58,8 +63,8 @@ class PaperConfig:
 
     heading_gain_per_s: Straight Ahead's proportional heading law (the paper leaves it open).
     close_m: the NFC hands back to the SC when the hull comes this close to a mapped obstacle (the paper's
-        "distance to the closest detected obstacle becomes too small"): half the NFC's own rollout margin,
-        so normal tracking error along an accepted path does not trip it.
+        "distance to the closest detected obstacle becomes too small"): 0.25 m, a sixth of the 1.5 m the
+        NFC's rollouts keep, so normal tracking error along an accepted path does not trip it.
     replan_interval_s: after a failed plan, the supervisor holds the heading under the SC's guard and tries
         again this often.
     course_lookahead_m: Straight Ahead hands over to the SC (U) when the straight route to the goal meets a

@@ -1,7 +1,7 @@
 """``python -m harness.evaluate``: run controllers over seeded worlds and write a results folder.
 
 With no arguments: the paper's two suites (Figs. 7 and 8), five seeds each, the default controller on
-the MuJoCo plant, and a summary table, in about a minute. See ``--help`` and the README.
+the MuJoCo plant, and a summary table, in about 10 s. See ``--help`` and the README.
 
 Bad input (an unknown suite or controller, a malformed seed range, an unreadable or invalid scenario
 file, an output folder holding another configuration's run) exits with status 2 and one line on stderr,
@@ -262,6 +262,7 @@ def parse_sonar_noise(text: str) -> SonarNoise:
     changes: dict[str, float] = {}
     for part in text.split(","):
         name, sep, value = part.strip().partition("=")
+        name = {"range_sigma": "range_sigma_m"}.get(name, name)  # the scenario file's spelling
         if not sep or name not in NOISE_FIELDS:
             raise UsageError(f"--sonar-noise {text!r}: {part.strip()!r} is not NAME=VALUE with NAME one of "
                              f"{', '.join(NOISE_FIELDS)}; or give 'ideal'")

@@ -181,6 +181,7 @@ def test_sonar_noise_spec_starts_from_the_defaults():
     noise = parse_sonar_noise("outlier_rate=0.2, range_sigma_frac=0.03")
     assert noise == SonarNoise(outlier_rate=0.2, range_sigma_frac=0.03)
     assert parse_sonar_noise("ideal") == SonarNoise.ideal()
+    assert parse_sonar_noise("range_sigma=0.1") == SonarNoise(range_sigma_m=0.1)
 
 
 def test_parse_seeds():
