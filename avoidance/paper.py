@@ -151,8 +151,9 @@ class PaperController:
         else:
             nominal = self._toward_goal(obs)
 
-        if self.config.scan_amplitude_deg > 0.0:
-            nominal += self._weave_rate(obs.time_s)
+        if self.config.scan_amplitude_deg > 0.0:  # within w_max: the SC predicts from the rate it is given
+            w_max = task.vehicle.max_yaw_rate_radps
+            nominal = min(max(nominal + self._weave_rate(obs.time_s), -w_max), w_max)
         w = self.sc.step(obs.x_m, obs.y_m, obs.yaw_rad, nominal, self._prepared, task.goal_xy)
         if self.mode is SupervisorMode.STRAIGHT_AHEAD and polygons:
             if not self.sc.safe:

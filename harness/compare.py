@@ -10,12 +10,11 @@ with status 2 before anything is printed.
 from __future__ import annotations
 
 import argparse
-import json
 import pathlib
 import sys
 from collections.abc import Sequence
 
-from harness.results import EPISODES, summarize
+from harness.results import EPISODES, read_rows, summarize
 
 
 class CompareError(Exception):
@@ -26,12 +25,10 @@ def load_rows(folder: pathlib.Path) -> list[dict]:
     path = folder / EPISODES
     if not path.is_file():
         raise CompareError(f"{folder}: no {EPISODES} here; give a folder written by python -m harness.evaluate")
-    rows = []
-    for number, line in enumerate(path.read_text().splitlines(), 1):
-        try:
-            rows.append(json.loads(line))
-        except ValueError:
-            raise CompareError(f"{path}:{number}: not a JSON row; was the file edited by hand?") from None
+    try:
+        rows = read_rows(path)
+    except ValueError as exc:
+        raise CompareError(str(exc)) from None
     if not rows:
         raise CompareError(f"{path}: no episodes yet")
     return rows
@@ -44,6 +41,7 @@ def compare(folders: Sequence[pathlib.Path], by_suite: bool = False) -> list[dic
         rows = load_rows(folder)
         if not by_suite:
             rows = [dict(r, suite="all") for r in rows]
+        rows = sorted(rows, key=lambda r: (r["suite"], r["controller"], r["plant"]))
         for s in summarize(rows):
             table.append(dict(s, folder=str(folder), successes=round(s["success_rate"] * s["episodes"]),
                               collisions=round(s["collision_rate"] * s["episodes"]),
@@ -53,13 +51,13 @@ def compare(folders: Sequence[pathlib.Path], by_suite: bool = False) -> list[dic
 
 def format_comparison(table: list[dict]) -> str:
     headers = ("folder", "suite", "controller", "plant", "n", "success", "95% CI", "collisions", "timeouts",
-               "errors", "path ratio")
+               "errors", "path ratio")  # counts of episodes, success as a rate
     lines = []
     for s in table:
         low, high = s["success_ci95_low"], s["success_ci95_high"]
         lines.append((s["folder"], s["suite"], s["controller"], s["plant"], str(s["episodes"]),
                       f"{100 * s['success_rate']:.1f}%", f"{100 * low:.0f}-{100 * high:.0f}",
-                      str(s["collisions"]), str(s["timeouts"]), f"{100 * s['error_rate']:.0f}%",
+                      str(s["collisions"]), str(s["timeouts"]), str(round(s["error_rate"] * s["episodes"])),
                       "-" if s["mean_path_length_ratio"] is None else f"{s['mean_path_length_ratio']:.2f}"))
     widths = [max(len(h), *(len(line[i]) for line in lines)) for i, h in enumerate(headers)]
     out = ["  ".join(h.ljust(w) for h, w in zip(headers, widths, strict=True)),
@@ -71,11 +69,15 @@ def format_comparison(table: list[dict]) -> str:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m harness.compare", description=__doc__.splitlines()[0])
     parser.add_argument("folders", nargs="+", type=pathlib.Path, metavar="FOLDER",
-                        help="results folders of python -m harness.evaluate")
+                        help="results folders of python -m harness.evaluate (files among them, e.g. a README "
+                             "matched by a glob, are skipped)")
     parser.add_argument("--by-suite", action="store_true", help="one line per suite as well as per folder")
     args = parser.parse_args(argv)
+    folders = [f for f in args.folders if not f.is_file()]
     try:
-        table = compare(args.folders, args.by_suite)
+        if not folders:
+            raise CompareError(f"{' '.join(map(str, args.folders))}: files, not results folders")
+        table = compare(folders, args.by_suite)
     except CompareError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

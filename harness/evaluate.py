@@ -15,6 +15,7 @@ import dataclasses
 import datetime as _dt
 import hashlib
 import json
+import math
 import os
 import pathlib
 import platform
@@ -248,7 +249,8 @@ def _plan(args: argparse.Namespace) -> Plan:
         items += [(suite, seed, c, p, None) for seed in seeds for c in controllers for p in plants]
     for scenario in files:
         items += [("file", seed, c, p, scenario) for seed in seeds for c in controllers for p in plants]
-    plant_config = PlantConfig(noise=parse_sonar_noise(args.sonar_noise)) if args.sonar_noise else PlantConfig()
+    plant_config = PlantConfig(noise=parse_sonar_noise(args.sonar_noise)) if args.sonar_noise is not None \
+        else PlantConfig()
     current = parse_current(args.current) if args.current is not None else None
     return Plan(episodes=items, plant_config=plant_config, time_limit_s=args.time_limit, current_mps=current)
 
@@ -262,11 +264,16 @@ def parse_sonar_noise(text: str) -> SonarNoise:
         return SonarNoise.ideal()
     changes: dict[str, float] = {}
     for part in text.split(","):
-        name, sep, value = part.strip().partition("=")
+        name, sep, value = (x.strip() for x in part.partition("="))
         name = {"range_sigma": "range_sigma_m"}.get(name, name)  # the scenario file's spelling
+        if name == "ideal":
+            raise UsageError(f"--sonar-noise {text!r}: 'ideal' stands alone; to start from it, give every field, "
+                             "e.g. range_sigma_m=0,range_sigma_frac=0,outlier_rate=0.1,dropout_rate=0")
         if not sep or name not in NOISE_FIELDS:
             raise UsageError(f"--sonar-noise {text!r}: {part.strip()!r} is not NAME=VALUE with NAME one of "
                              f"{', '.join(NOISE_FIELDS)}; or give 'ideal'")
+        if name in changes:
+            raise UsageError(f"--sonar-noise {text!r}: {name} is given twice; give it once")
         try:
             changes[name] = float(value)
         except ValueError:
@@ -286,6 +293,8 @@ def parse_current(text: str) -> tuple[float, float]:
         vx, vy = (float(v) for v in parts)
     except ValueError:
         raise UsageError(f"--current {text!r}: give two numbers VX,VY in m/s, e.g. 0,0.3") from None
+    if not (math.isfinite(vx) and math.isfinite(vy)):
+        raise UsageError(f"--current {text!r}: give finite numbers VX,VY in m/s, e.g. 0,0.3")
     speed = (vx * vx + vy * vy) ** 0.5
     if not speed <= MAX_CURRENT_MPS:
         raise UsageError(f"--current {text!r}: {speed:g} m/s is not a current up to {MAX_CURRENT_MPS:g} m/s "
@@ -328,12 +337,44 @@ def _prepare_folder(args: argparse.Namespace, plan: Plan) -> pathlib.Path:
         except (OSError, ValueError) as exc:
             raise UsageError(f"--out {out}: its {RUN_JSON} is unreadable ({exc}); choose another folder") from exc
         if previous.get("fingerprint") != plan.fingerprint():
-            raise UsageError(f"--out {out}: it holds a run with another configuration (plant settings or time "
-                             "limit); choose another folder to keep both")
+            raise UsageError(f"--out {out}: it holds a run with another configuration "
+                             f"({_differences(previous, plan)}); choose another folder to keep both")
     elif out.exists() and not out.is_dir():
         raise UsageError(f"--out {out}: exists and is not a folder")
     out.mkdir(parents=True, exist_ok=True)
     return out
+
+
+def _scenario_files(out: pathlib.Path, plan: Plan) -> dict:
+    """The file scenarios of this run and of earlier runs into the folder, by name: replay needs them
+    whatever the directory it runs from and whatever has happened to the files since."""
+    known = {}
+    try:
+        known = json.loads((out / RUN_JSON).read_text())["configuration"].get("scenario_files") or {}
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        pass
+    for item in plan.episodes:
+        if item[4] is not None:
+            known[item[4].name] = item[4].to_json()
+    return known
+
+
+def _settings(plan: Plan) -> dict:
+    return {"plant_config": dataclasses.asdict(plan.plant_config), "time_limit_s": plan.time_limit_s,
+            "current_mps": None if plan.current_mps is None else list(plan.current_mps)}
+
+
+def _differences(previous: dict, plan: Plan) -> str:
+    """Which setting differs from a folder's run.json, as 'name: stored -> given'."""
+    def flat(value, prefix=""):
+        if isinstance(value, dict):
+            return {k2: v2 for k, v in value.items() for k2, v2 in flat(v, f"{prefix}{k}.").items()}
+        return {prefix[:-1]: value}
+
+    stored = flat(json.loads(json.dumps(previous.get("configuration", {}), default=repr)))
+    given = flat(json.loads(json.dumps(_settings(plan), default=repr)))
+    diffs = [f"{k}: {stored.get(k)!r} there, {given[k]!r} now" for k in sorted(given) if stored.get(k) != given[k]]
+    return "; ".join(diffs[:3]) if diffs else "the plant's defaults changed since it was made"
 
 
 def _write_run_json(out: pathlib.Path, argv: Sequence[str], plan: Plan, resumed: int) -> None:
@@ -346,6 +387,7 @@ def _write_run_json(out: pathlib.Path, argv: Sequence[str], plan: Plan, resumed:
             "plant_config": dataclasses.asdict(plan.plant_config),
             "time_limit_s": plan.time_limit_s,
             "current_mps": None if plan.current_mps is None else list(plan.current_mps),
+            "scenario_files": _scenario_files(out, plan),
             "suites": sorted({e[0] for e in plan.episodes}),
             "controllers": sorted({e[2] for e in plan.episodes}),
             "plants": sorted({e[3] for e in plan.episodes}),
@@ -377,8 +419,19 @@ class _Progress:
               + f" ({row.get('wall_time_s', 0.0):.1f} s wall, ETA {eta:.0f} s)", file=sys.stderr, flush=True)
 
 
+def normalise_argv(argv: Sequence[str]) -> list[str]:
+    """``--current -0.3,0`` -> ``--current=-0.3,0``: argparse takes a value starting with '-' for an option."""
+    out, items = [], list(argv)
+    for i, arg in enumerate(items):
+        if i and items[i - 1] == "--current" and arg.startswith("-"):
+            out[-1] = f"--current={arg}"
+        else:
+            out.append(arg)
+    return out
+
+
 def run(argv: Sequence[str]) -> int:
-    args = build_parser().parse_args(argv)
+    args = build_parser().parse_args(normalise_argv(argv))
     if args.list:
         from harness.controllers import controller_names
         from harness.suites import suite_names

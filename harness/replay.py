@@ -18,29 +18,46 @@ import pathlib
 import sys
 from collections.abc import Sequence
 
-from harness.evaluate import UsageError, _plan, _run_one, build_parser, parse_seeds
-from harness.results import EPISODES, RUN_JSON, _clean
+from harness.evaluate import UsageError, _plan, _run_one, build_parser, normalise_argv, parse_seeds
+from harness.results import EPISODES, RUN_JSON, _clean, read_rows
+from harness.scenario import scenario_from_dict
 
 TIMING_FIELDS = ("wall_time_s", "world_setup_s", "real_time_factor")
 
 
-def _stored_plan(folder: pathlib.Path):
+def _stored_plan(folder: pathlib.Path, controllers: list[str]):
+    """The run's Plan from its run.json command, checked for the chosen rows' controllers only, on the
+    local backend, with its file scenarios as stored in run.json (whatever the cwd, whatever the files
+    have become since)."""
     run_json = folder / RUN_JSON
     try:
         info = json.loads(run_json.read_text())
-        argv = list(info["command"][3:])  # after "python -m harness.evaluate"
-    except (OSError, ValueError, KeyError, TypeError) as exc:
+        argv = normalise_argv(info["command"][3:])  # after "python -m harness.evaluate"
+        stored = (info.get("configuration") or {}).get("scenario_files") or {}
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
         raise UsageError(f"{run_json}: cannot read the run's command ({exc}); give a folder written by "
                          "python -m harness.evaluate") from None
     try:
         args = build_parser().parse_args(argv)
     except SystemExit:
         raise UsageError(f"{run_json}: its command {' '.join(argv)!r} no longer parses") from None
-    plan = _plan(args)
+    args.controller, args.backend, args.ray_address, args.workers = controllers, "local", None, 1
+    scenarios = {name: scenario_from_dict(data) for name, data in stored.items()}
+    if args.scenario and not stored:  # a folder made before run.json kept its scenarios: read the files
+        try:
+            plan = _plan(args)
+        except UsageError as exc:
+            raise UsageError(f"{run_json}'s command: {exc}") from None
+        scenarios = {item[4].name: item[4] for item in plan.episodes if item[4] is not None}
+    args.scenario = []  # the plant settings are what is wanted from the command; scenarios come from above
+    try:
+        plan = _plan(args)
+    except UsageError as exc:
+        raise UsageError(f"{run_json}'s command: {exc}") from None
     if plan.fingerprint() != info.get("fingerprint"):
         raise UsageError(f"{folder}: the plant configuration of this code differs from the run's (its defaults "
                          "changed since); check out the commit in its run.json to replay it")
-    return plan
+    return plan, scenarios
 
 
 def _comparable(row: dict) -> dict:
@@ -65,8 +82,7 @@ def replay(folder: pathlib.Path, rows: list[dict], out: pathlib.Path, rerun: boo
     """Re-run each row's episode with the run's settings; (stored, replayed, differing fields) per row."""
     from harness.recording import EpisodeOutputs
 
-    plan = _stored_plan(folder)
-    files = {item[4].name: item[4] for item in plan.episodes if item[4] is not None}
+    plan, files = _stored_plan(folder, sorted({r["controller"] for r in rows}))
     outputs = EpisodeOutputs(out, rerun=rerun, figures=figures)
     results = []
     for row in rows:
@@ -74,7 +90,9 @@ def replay(folder: pathlib.Path, rows: list[dict], out: pathlib.Path, rerun: boo
         if row["suite"] == "file":
             scenario = files.get(row["scenario"])
             if scenario is None:
-                raise UsageError(f"{folder}: the scenario file of {row['scenario']!r} is not in the run's command")
+                print(f"skipped {row['scenario']} seed {row['seed']}: its scenario is not in {folder / RUN_JSON} "
+                      "(a folder resumed with other --scenario files before run.json kept them)", file=sys.stderr)
+                continue
         item = (row["suite"], row["seed"], row["controller"], row["plant"], scenario)
         new = _run_one(item, plan.plant_config, plan.time_limit_s, outputs, plan.current_mps)
         old_c, new_c = _comparable(row), _comparable(new)
@@ -103,7 +121,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         path = args.folder / EPISODES
         if not path.is_file():
             raise UsageError(f"{args.folder}: no {EPISODES} here; give a folder written by python -m harness.evaluate")
-        rows = [json.loads(line) for line in path.read_text().splitlines()]
+        try:
+            rows = read_rows(path)
+        except ValueError as exc:
+            raise UsageError(str(exc)) from None
         seeds = parse_seeds(args.seeds) if args.seeds else None
         chosen = select(rows, args.outcome, args.suite, args.controller, seeds)
         if not chosen:
@@ -123,8 +144,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         else:
             what = f"DIFFERS in {', '.join(differ[:6])}"
             bad += 1
-        print(f"{old['suite']} seed {old['seed']} {old['controller']}/{old['plant']}: {old['outcome']} "
-              f"at {old.get('sim_time_s')} s, {what}")
+        when = "" if old.get("sim_time_s") is None else f" at {old['sim_time_s']:.1f} s"
+        print(f"{old['suite']} seed {old['seed']} {old['controller']}/{old['plant']}: {old['outcome']}{when}, {what}")
     print(f"{len(results) - bad} of {len(results)} reproduced; recordings in {out / 'rrd'}"
           + ("" if args.no_figures else f", figures in {out / 'figures'}"))
     if len(chosen) > args.limit:

@@ -53,6 +53,27 @@ def _clean(value):
     return value
 
 
+def read_rows(path: pathlib.Path) -> list[dict]:
+    """The rows of an ``episodes.jsonl``, read only: a torn last line (a sweep killed or still writing)
+    is ignored, a duplicate row kept once, as ``EpisodeLog`` loads them (it also truncates the tail)."""
+    data = path.read_bytes()
+    rows, seen = [], set()
+    for number, line in enumerate(data[: data.rfind(b"\n") + 1].splitlines(), 1):
+        if not line.strip():
+            continue
+        try:
+            row = json.loads(line)
+            key = row_key(row)
+        except ValueError:
+            raise ValueError(f"{path}:{number}: not a JSON row; was the file edited by hand?") from None
+        except (KeyError, TypeError) as exc:
+            raise ValueError(f"{path}:{number}: not an episode row (no {exc}); was the file edited by hand?") from None
+        if key not in seen:
+            seen.add(key)
+            rows.append(row)
+    return rows
+
+
 class EpisodeLog:
     """Append-only ``episodes.jsonl`` with resume: the rows already there are loaded, a torn tail cut."""
 

@@ -34,10 +34,23 @@ def test_by_suite_adds_the_suite_column(tmp_path, capsys):
     assert capsys.readouterr().out.splitlines()[2].split()[1] == "file"
 
 
+def test_a_sweep_still_writing_its_last_line_compares(tmp_path, capsys):
+    assert evaluate(["--scenario", str(scenario_file(tmp_path)), "--seeds", "0-1", "--plant", "dubins", "--quiet",
+                     "--out", str(tmp_path / "a")]) == 0
+    with open(tmp_path / "a" / EPISODES, "a") as handle:
+        handle.write('{"suite": "file", "sce')
+    capsys.readouterr()
+    assert main([str(tmp_path / "a")]) == 0
+    assert capsys.readouterr().out.splitlines()[2].split()[4] == "2"
+
+
 def test_missing_or_broken_folder_exits_2_naming_it(tmp_path, capsys):
     assert main([str(tmp_path / "nothing")]) == 2
     assert "nothing: no episodes.jsonl here" in capsys.readouterr().err
     (tmp_path / "bad").mkdir()
-    (tmp_path / "bad" / EPISODES).write_text('{"suite": "x"}\nnot json\n')
+    (tmp_path / "bad" / EPISODES).write_text('not json\n')
     assert main([str(tmp_path / "bad")]) == 2
-    assert "episodes.jsonl:2: not a JSON row" in capsys.readouterr().err
+    assert "episodes.jsonl:1: not a JSON row" in capsys.readouterr().err
+    (tmp_path / "bad" / EPISODES).write_text('{"suite": "x"}\n')
+    assert main([str(tmp_path / "bad")]) == 2
+    assert "episodes.jsonl:1: not an episode row (no 'scenario')" in capsys.readouterr().err

@@ -108,7 +108,11 @@ def test_resume_after_sigkill_completes_without_duplicates(tmp_path):
     (["--sonar-noise", "dropout_rate=1.5"], "dropout_rate=1.5 is a probability: use 0..1"),
     (["--current", "0.3"], "give two numbers VX,VY in m/s"),
     (["--current", "0,2.5"], "2.5 m/s is not a current up to 2 m/s"),
-    (["--current", "nan,0"], "is not a current up to 2 m/s"),
+    (["--current", "nan,0"], "give finite numbers VX,VY"),
+    (["--current", ""], "give two numbers VX,VY"),
+    (["--sonar-noise", ""], "'' is not NAME=VALUE"),
+    (["--sonar-noise", "ideal,outlier_rate=0.1"], "'ideal' stands alone"),
+    (["--sonar-noise", "outlier_rate = 0.1,outlier_rate=0.2"], "outlier_rate is given twice"),
 ])
 def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys, args, message):
     out = tmp_path / "out"
@@ -172,6 +176,21 @@ def test_sonar_noise_and_current_reach_the_episode_and_keep_a_folder_apart(tmp_p
     # The same settings resume (nothing to do) and leave the row as it was.
     assert main([*base, "--sonar-noise", "ideal", "--current", "0,0.2", "--out", str(tmp_path / "b")]) == 0
     assert rows_of(tmp_path / "b") == [b]
+
+
+def test_a_folder_refuses_another_current_and_says_so(tmp_path, capsys):
+    base = ["--scenario", str(scenario_file(tmp_path)), "--seeds", "0", "--plant", "dubins", "--quiet",
+            "--out", str(tmp_path / "a")]
+    assert main([*base, "--current", "0,0.2"]) == 0
+    assert main([*base, "--current", "0,0.3"]) == 2
+    assert "current_mps: [0.0, 0.2] there, [0.0, 0.3] now" in capsys.readouterr().err
+
+
+def test_a_negative_current_needs_no_equals_sign(tmp_path):
+    out = tmp_path / "a"
+    assert main(["--scenario", str(scenario_file(tmp_path)), "--seeds", "0", "--plant", "dubins", "--quiet",
+                 "--current", "-0.3,0", "--out", str(out)]) == 0
+    assert json.loads((out / RUN_JSON).read_text())["configuration"]["current_mps"] == [-0.3, 0.0]
 
 
 def test_sonar_noise_spec_starts_from_the_defaults():

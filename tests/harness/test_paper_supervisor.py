@@ -1,7 +1,7 @@
 """The supervisor of Fig. 6 on a real episode, and the ``paper-scan`` variant's weave.
 
 The regression suite holds outcomes; these hold the mechanism: the mode sequence the paper describes,
-the safe controller's guard in every mode, and that the weave is the only difference of ``paper-scan``.
+commands within w_max, and that the weave is the only difference of ``paper-scan``.
 """
 
 import math
@@ -58,12 +58,14 @@ def test_paper_single_goes_through_the_three_modes_of_fig_6(plant):
     assert seq[-1] == sa, seq
     assert any(e.startswith("straight_ahead -> safe_controller") for e in log.events)
     assert "path planned" in log.events
-    # Every mode time the row reports comes from these modes.
+    # The row's switch count is the telemetry's.
     assert row["mode_switches"] == len(seq) - 1
 
 
-def test_commands_never_exceed_w_max():
-    row, log = run("paper", plant="mujoco")
+@pytest.mark.parametrize("controller", ["paper", "paper-scan"])
+def test_commands_never_exceed_w_max(controller):
+    """The weave is added to rates already at the limit; the sum must be clipped before the SC predicts."""
+    row, log = run(controller, suite="paper-multi", plant="mujoco")
     w_max = log.task.vehicle.max_yaw_rate_radps
     assert max(abs(w) for w in log.yaw_rates) <= w_max + 1e-12
 
@@ -86,11 +88,17 @@ def test_weave_integrates_to_a_bounded_heading_oscillation():
     assert abs(math.degrees(heading[-1])) < 0.1  # zero mean over a period: no drift off the route
 
 
-def test_weave_changes_the_track_but_still_reaches_the_goal():
+def test_weave_shows_in_straight_ahead_and_still_reaches_the_goal():
     row_a, log_a = run("paper", suite="paper-multi", plant="mujoco")
     row_b, log_b = run("paper-scan", suite="paper-multi", plant="mujoco")
     assert row_a["outcome"] == row_b["outcome"] == "goal_reached"
-    assert log_a.yaw_rates != log_b.yaw_rates
+
+    def sa_swing(log):  # the spread of commanded rates in the first stretch of Straight Ahead
+        sa = SupervisorMode.STRAIGHT_AHEAD.value
+        n = next(i for i, m in enumerate(log.modes) if m != sa)
+        return float(np.ptp(log.yaw_rates[5:n]))
+
+    assert sa_swing(log_a) < 0.1 < 0.3 < sa_swing(log_b)
 
 
 @pytest.mark.parametrize("kwargs, match", [

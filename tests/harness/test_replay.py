@@ -45,3 +45,25 @@ def test_bad_input_exits_2(tmp_path, capsys):
     assert main([str(out), "--outcome", "timeout"]) == 2
     assert "no episode matches; the folder holds outcomes ['collision', 'goal_reached']" in capsys.readouterr().err
     assert main([str(out), "--limit", "0"]) == 2
+
+
+def test_replay_from_another_directory_uses_the_scenarios_kept_in_run_json(tmp_path, monkeypatch, capsys):
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    world = scenario_file(work, obstacles=[{"type": "cylinder", "center": [20, 0], "radius": 2}])
+    assert evaluate(["--scenario", world.name, "--seeds", "0", "--plant", "dubins", "--controller", "straight",
+                     "--quiet", "--out", "run"]) == 0
+    world.unlink()  # gone, and we are elsewhere: replay must not need the file
+    monkeypatch.chdir(tmp_path)
+    capsys.readouterr()
+    assert main(["work/run", "--no-figures"]) == 0
+    assert "1 of 1 reproduced" in capsys.readouterr().out
+
+
+def test_torn_last_line_of_a_running_sweep_is_ignored(tmp_path, capsys):
+    out = sweep(tmp_path)
+    with open(out / EPISODES, "a") as handle:
+        handle.write('{"suite": "file", "sce')
+    assert main([str(out), "--seeds", "0", "--no-figures"]) == 0
+    assert "1 of 1 reproduced" in capsys.readouterr().out
