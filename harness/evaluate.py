@@ -193,8 +193,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "sets the fields it names")
     p.add_argument("--current", metavar="VX,VY",
                    help="water current in m/s (world frame, east and north) for every world, replacing the "
-                        "scenario's; e.g. 0,0.3 for 0.3 m/s northward (a negative first component needs the = form: "
-                        "--current=-0.3,0). The Dubins plant drifts with it")
+                        "scenario's; e.g. 0,0.3 for 0.3 m/s northward, -0.3,0 against an eastward route. The Dubins "
+                        "plant drifts with it")
     p.add_argument("--rerun", action="store_true",
                    help="write a Rerun recording per episode: <out>/rrd/<suite>-<seed>-<controller>-<plant>.rrd "
                         "(open with `rerun FILE.rrd`)")
