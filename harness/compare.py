@@ -14,7 +14,7 @@ import pathlib
 import sys
 from collections.abc import Sequence
 
-from harness.results import EPISODES, read_rows, summarize
+from harness.results import EPISODES, read_folder_rows, summarize
 
 
 class CompareError(Exception):
@@ -22,15 +22,12 @@ class CompareError(Exception):
 
 
 def load_rows(folder: pathlib.Path) -> list[dict]:
-    path = folder / EPISODES
-    if not path.is_file():
-        raise CompareError(f"{folder}: no {EPISODES} here; give a folder written by python -m harness.evaluate")
     try:
-        rows = read_rows(path)
+        rows = read_folder_rows(folder)
     except ValueError as exc:
         raise CompareError(str(exc)) from None
     if not rows:
-        raise CompareError(f"{path}: no episodes yet")
+        raise CompareError(f"{folder / EPISODES}: no episodes yet")
     return rows
 
 

@@ -75,11 +75,16 @@ class Plan:
     time_limit_s: float | None
     current_mps: tuple[float, float] | None = None  # --current: replaces every world's water velocity
 
+    def settings(self) -> dict:
+        """The configuration a folder holds (run.json's, and what a resume must match)."""
+        return {"plant_config": dataclasses.asdict(self.plant_config), "time_limit_s": self.time_limit_s,
+                "current_mps": None if self.current_mps is None else list(self.current_mps)}
+
     def fingerprint(self) -> str:
         """What must match for a folder to be resumed: the configuration, not the episode list."""
-        settings = {"plant_config": dataclasses.asdict(self.plant_config), "time_limit_s": self.time_limit_s}
-        if self.current_mps is not None:  # only when given, so folders made before --current still resume
-            settings["current_mps"] = list(self.current_mps)
+        settings = self.settings()
+        if settings["current_mps"] is None:  # left out, so folders made before --current still resume
+            del settings["current_mps"]
         text = json.dumps(settings, sort_keys=True, default=repr)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -359,11 +364,6 @@ def _scenario_files(out: pathlib.Path, plan: Plan) -> dict:
     return known
 
 
-def _settings(plan: Plan) -> dict:
-    return {"plant_config": dataclasses.asdict(plan.plant_config), "time_limit_s": plan.time_limit_s,
-            "current_mps": None if plan.current_mps is None else list(plan.current_mps)}
-
-
 def _differences(previous: dict, plan: Plan) -> str:
     """Which setting differs from a folder's run.json, as 'name: stored -> given'."""
     def flat(value, prefix=""):
@@ -372,7 +372,7 @@ def _differences(previous: dict, plan: Plan) -> str:
         return {prefix[:-1]: value}
 
     stored = flat(json.loads(json.dumps(previous.get("configuration", {}), default=repr)))
-    given = flat(json.loads(json.dumps(_settings(plan), default=repr)))
+    given = flat(json.loads(json.dumps(plan.settings(), default=repr)))
     diffs = [f"{k}: {stored.get(k)!r} there, {given[k]!r} now" for k in sorted(given) if stored.get(k) != given[k]]
     return "; ".join(diffs[:3]) if diffs else "the plant's defaults changed since it was made"
 
@@ -384,9 +384,7 @@ def _write_run_json(out: pathlib.Path, argv: Sequence[str], plan: Plan, resumed:
         "episodes_planned": len(plan.episodes),
         "episodes_found_on_start": resumed,
         "configuration": {
-            "plant_config": dataclasses.asdict(plan.plant_config),
-            "time_limit_s": plan.time_limit_s,
-            "current_mps": None if plan.current_mps is None else list(plan.current_mps),
+            **plan.settings(),
             "scenario_files": _scenario_files(out, plan),
             "suites": sorted({e[0] for e in plan.episodes}),
             "controllers": sorted({e[2] for e in plan.episodes}),

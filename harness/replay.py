@@ -19,7 +19,7 @@ import sys
 from collections.abc import Sequence
 
 from harness.evaluate import UsageError, _plan, _run_one, build_parser, normalise_argv, parse_seeds
-from harness.results import EPISODES, RUN_JSON, _clean, read_rows
+from harness.results import RUN_JSON, _clean, read_folder_rows
 from harness.scenario import scenario_from_dict
 
 TIMING_FIELDS = ("wall_time_s", "world_setup_s", "real_time_factor")
@@ -118,11 +118,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if args.limit < 1:
             raise UsageError(f"--limit {args.limit}: give at least 1")
-        path = args.folder / EPISODES
-        if not path.is_file():
-            raise UsageError(f"{args.folder}: no {EPISODES} here; give a folder written by python -m harness.evaluate")
         try:
-            rows = read_rows(path)
+            rows = read_folder_rows(args.folder)
         except ValueError as exc:
             raise UsageError(str(exc)) from None
         seeds = parse_seeds(args.seeds) if args.seeds else None

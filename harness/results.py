@@ -74,6 +74,14 @@ def read_rows(path: pathlib.Path) -> list[dict]:
     return rows
 
 
+def read_folder_rows(folder: pathlib.Path) -> list[dict]:
+    """``read_rows`` of a results folder; ValueError naming the folder when it holds no episodes.jsonl."""
+    path = folder / EPISODES
+    if not path.is_file():
+        raise ValueError(f"{folder}: no {EPISODES} here; give a folder written by python -m harness.evaluate")
+    return read_rows(path)
+
+
 class EpisodeLog:
     """Append-only ``episodes.jsonl`` with resume: the rows already there are loaded, a torn tail cut."""
 
