@@ -50,14 +50,15 @@ def polygons_edges(polygons: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
 def convex_hull(points: np.ndarray) -> np.ndarray:
     """Convex hull, counter-clockwise, no repeated or collinear vertices (Andrew's monotone chain).
 
-    The fusion step of Sec. III.A replaces two close obstacles by the hull of their union.
+    The fusion step of Sec. III.A replaces two close obstacles by the hull of their union. Plain floats:
+    a hull of a dozen vertices costs a tenth of the numpy version (np.unique over rows, per-row indexing).
     """
-    pts = np.unique(as_points(points), axis=0)  # unique also sorts lexicographically
+    pts = sorted(set(map(tuple, as_points(points).tolist())))  # unique rows, lexicographic order
     if len(pts) <= 2:
-        return pts
+        return np.array(pts, dtype=float).reshape(-1, 2)
 
-    def half(seq: np.ndarray) -> list[np.ndarray]:
-        chain: list[np.ndarray] = []
+    def half(seq: list[tuple[float, float]]) -> list[tuple[float, float]]:
+        chain: list[tuple[float, float]] = []
         for p in seq:
             while len(chain) >= 2 and _cross(chain[-2], chain[-1], p) <= 0.0:
                 chain.pop()
@@ -65,11 +66,11 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
         return chain
 
     lower, upper = half(pts), half(pts[::-1])
-    return np.array(lower[:-1] + upper[:-1])
+    return np.array(lower[:-1] + upper[:-1], dtype=float)
 
 
-def _cross(o: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
-    return float((a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]))
+def _cross(o, a, b) -> float:
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
 
 
 def polygon_area(vertices: np.ndarray) -> float:
@@ -179,6 +180,28 @@ class PolygonSet:
         d2 = dx * dx + dy * dy
         self._last = (x_m, y_m, math.sqrt(float(d2.min())))
         return np.flatnonzero(d2 <= reach_m * reach_m)
+
+    def closer_than(self, points: np.ndarray, limit_m: float, indices: np.ndarray | None = None) -> bool:
+        """``clearance(points, indices) < limit_m``, exactly, at a fraction of the cost for long point lists.
+
+        A point's distance to a polygon is at least its distance to the polygon's bounding box, so only
+        the (point, polygon) pairs whose box lies within the limit (plus 1 nm for rounding) can decide; a
+        point inside a polygon is inside its box. The supervisor tests a whole planned path, hundreds of
+        points, of which a few pass near the new obstacle.
+        """
+        if indices is None:
+            indices = np.arange(len(self.polygons))
+        if len(indices) == 0:
+            return False
+        p = as_points(points)
+        b = self.bbox[indices]
+        dx = np.maximum(np.maximum(b[None, :, 0] - p[:, None, 0], p[:, None, 0] - b[None, :, 2]), 0.0)
+        dy = np.maximum(np.maximum(b[None, :, 1] - p[:, None, 1], p[:, None, 1] - b[None, :, 3]), 0.0)
+        close = dx * dx + dy * dy < (limit_m + 1e-9) ** 2  # (N, K)
+        rows, cols = np.flatnonzero(close.any(axis=1)), np.flatnonzero(close.any(axis=0))
+        if len(rows) == 0:
+            return False
+        return self.clearance(p[rows], indices[cols]) < limit_m
 
     def clearance(self, points: np.ndarray, indices: np.ndarray | None = None) -> float:
         """Least distance from the points to the chosen polygons (all by default), 0 if a point is inside."""

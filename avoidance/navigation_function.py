@@ -37,6 +37,8 @@ import numpy as np
 
 from avoidance.geometry import as_points
 
+_min = np.minimum.reduce  # ndarray.min goes through a Python wrapper: 1 us of the rollout's 20 us step
+
 
 @dataclass(frozen=True, eq=False)
 class DipolarField:
@@ -139,17 +141,23 @@ def log_potential(fld: DipolarField, points: np.ndarray) -> np.ndarray:
         return ln_gamma - ln_b / fld.k
 
 
-def _log_potential_at(fld: DipolarField, x_m: float, y_m: float) -> float:
-    """``log_potential`` at one point with the 1-D complex sums of ``_heading_rate_beta`` (rollouts)."""
+def _log_potential_at(fld: DipolarField, x_m: float, y_m: float, beta: np.ndarray | None = None) -> float:
+    """``log_potential`` at one point with the 1-D complex sums of ``_heading_rate_beta`` (rollouts).
+
+    ``beta``: the squared segment distances at this point if already known (``_heading_terms`` computes
+    the very same array), which saves the rollout its second pass over the segments.
+    """
     rx, ry = x_m - float(fld.target_xy[0]), y_m - float(fld.target_xy[1])
     s = rx * float(fld._j_d[0]) + ry * float(fld._j_d[1])
     wx, wy = x_m - float(fld.center_xy[0]), y_m - float(fld.center_xy[1])
     beta_0 = fld.r_world_m**2 - (wx * wx + wy * wy)
-    ap = complex(x_m, y_m) - fld._a_c
-    t = np.minimum(np.maximum((ap * fld._ab_conj).real * fld._inv_len2, 0.0), 1.0)
-    e = ap - t * fld._ab_c
+    if beta is None:
+        ap = complex(x_m, y_m) - fld._a_c
+        t = np.minimum(np.maximum((ap * fld._ab_conj).real * fld._inv_len2, 0.0), 1.0)
+        e = ap - t * fld._ab_c
+        beta = e.real * e.real + e.imag * e.imag
     with np.errstate(divide="ignore", invalid="ignore"):
-        ln_beta = float(np.log(e.real * e.real + e.imag * e.imag).sum())
+        ln_beta = float(np.log(beta).sum())
         ln_b = math.log(fld.eps_m2 + s * s) + (math.log(beta_0) if beta_0 > 0.0 else math.nan) + ln_beta
     gamma = rx * rx + ry * ry
     return (math.log(gamma) if gamma > 0.0 else -math.inf) - ln_b / fld.k
@@ -252,6 +260,13 @@ def _heading_rate_beta(
     the few scalar terms, several times faster for one point than the (N, M, 2) broadcast (a test
     checks both agree).
     """
+    return _heading_terms(fld, x_m, y_m, yaw_rad, speed_mps)[:3]
+
+
+def _heading_terms(
+    fld: DipolarField, x_m: float, y_m: float, yaw_rad: float, speed_mps: float
+) -> tuple[float, float, float, np.ndarray | None]:
+    """``_heading_rate_beta`` plus the beta_i array (None at the target), for ``_log_potential_at``."""
     qx, qy = x_m, y_m
     rx, ry = qx - float(fld.target_xy[0]), qy - float(fld.target_xy[1])
     jx, jy = float(fld._j_d[0]), float(fld._j_d[1])
@@ -259,7 +274,7 @@ def _heading_rate_beta(
     gamma = rx * rx + ry * ry
     if gamma == 0.0:
         beta_at_target = _segment_offsets(fld, np.array([[qx, qy]]))[1]
-        return fld.target_yaw_rad, 0.0, float(beta_at_target.min(initial=np.inf))
+        return fld.target_yaw_rad, 0.0, float(beta_at_target.min(initial=np.inf)), None
     inv_k = 1.0 / fld.k
     wx, wy = qx - float(fld.center_xy[0]), qy - float(fld.center_xy[1])
     beta_0 = fld.r_world_m**2 - (wx * wx + wy * wy)
@@ -271,9 +286,9 @@ def _heading_rate_beta(
     at_end = t != t_raw
     e = ap - t * fld._ab_c  # q minus the closest point of each segment
     beta = e.real * e.real + e.imag * e.imag
-    beta_min = float(beta.min()) if fld.n_segments else math.inf
+    beta_min = float(_min(beta)) if len(beta) else math.inf
     if beta_min == 0.0:  # on a segment: phi = 1 and there is no direction
-        return math.nan, math.nan, 0.0
+        return math.nan, math.nan, 0.0, beta
     inv_beta = 1.0 / beta
     c = inv_beta * inv_beta * np.where(at_end, 4.0, 2.0)
     sum_e = complex(inv_beta @ e)
@@ -299,7 +314,7 @@ def _heading_rate_beta(
     norm2 = dx * dx + dy * dy
     rate = (dx * ddy - dy * ddx) / norm2 if norm2 > 0.0 else 0.0
     sign = 1.0 if s >= 0.0 else -1.0
-    return math.atan2(sign * dy, sign * dx), float(rate), beta_min
+    return math.atan2(sign * dy, sign * dx), float(rate), beta_min, beta
 
 
 def yaw_rate_command(
@@ -328,12 +343,25 @@ def _yaw_rate_and_beta(
     max_yaw_rate_radps: float,
 ) -> tuple[float, float]:
     """yaw_rate_command plus min_i beta_i at the pose, for rollouts that watch their clearance."""
-    psi_h, rate, beta_min = _heading_rate_beta(fld, x_m, y_m, yaw_rad, speed_mps)
+    return _yaw_rate_terms(fld, x_m, y_m, yaw_rad, speed_mps, k_psi_per_s, max_yaw_rate_radps)[:2]
+
+
+def _yaw_rate_terms(
+    fld: DipolarField,
+    x_m: float,
+    y_m: float,
+    yaw_rad: float,
+    speed_mps: float,
+    k_psi_per_s: float,
+    max_yaw_rate_radps: float,
+) -> tuple[float, float, np.ndarray | None]:
+    """``_yaw_rate_and_beta`` plus the beta_i array (see ``_heading_terms``)."""
+    psi_h, rate, beta_min, beta = _heading_terms(fld, x_m, y_m, yaw_rad, speed_mps)
     error = (yaw_rad - psi_h + math.pi) % (2.0 * math.pi) - math.pi
     w = -k_psi_per_s * error + rate
     if not math.isfinite(w):  # on a segment: no direction; the rollout's clearance check stops there
         w = 0.0
-    return min(max(w, -max_yaw_rate_radps), max_yaw_rate_radps), beta_min
+    return min(max(w, -max_yaw_rate_radps), max_yaw_rate_radps), beta_min, beta
 
 
 def isoclines(

@@ -24,11 +24,12 @@ from avoidance.geometry import (
     as_points,
     point_segment_distance,
     points_in_convex_polygon,
+    polygon_edges,
     polygons_edges,
     segments_intersect,
 )
 from avoidance.interface import VehicleSpec
-from avoidance.navigation_function import DipolarField, _log_potential_at, _yaw_rate_and_beta
+from avoidance.navigation_function import DipolarField, _log_potential_at, _yaw_rate_terms
 
 ROLLOUT_STATUSES = ("arrived", "too_close", "trapped", "not_converged", "overshot", "left_workspace", "too_long")
 
@@ -389,14 +390,14 @@ def rollout(
         if (x - cx) ** 2 + (y - cy) ** 2 >= fld.r_world_m**2:
             status = "left_workspace"
             break
-        w, beta_min = _yaw_rate_and_beta(fld, x, y, yaw, speed, config.k_psi_per_s, w_max)
+        w, beta_min, beta = _yaw_rate_terms(fld, x, y, yaw, speed, config.k_psi_per_s, w_max)
         closest_beta = min(closest_beta, beta_min)
         if beta_min < min_beta2:
             status = "too_close"
             break
         if t >= next_check_s:
             next_check_s += 1.0
-            v = _log_potential_at(fld, x, y)
+            v = _log_potential_at(fld, x, y, beta)
             if v < best_v - config.progress_tol:
                 best_v, best_t = v, t
             elif t - best_t > config.progress_window_s:
@@ -424,14 +425,44 @@ def rollout(
 
 
 def path_clearance(xy: np.ndarray, polygons: list[np.ndarray]) -> float:
-    """The closest approach of a polyline to the polygons, 0 if it enters or crosses one."""
+    """The closest approach of a polyline to the polygons, 0 if it enters or crosses one.
+
+    Exactly the all-pairs answer, pruned by bounding boxes: a path segment can cross an edge only where
+    their boxes meet, and a polygon whose box is farther from every point than the closest approach
+    found so far cannot lower it (polygons are visited nearest box first). A planned path has hundreds
+    of points and passes near a few of the tens of mapped obstacles.
+    """
     pts = as_points(xy)
     if not polygons:
         return math.inf
-    seg_a, seg_b = polygons_edges(polygons)
-    if len(pts) > 1 and segments_intersect(pts[:-1], pts[1:], seg_a, seg_b).any():
-        return 0.0
-    return float(clearance_to_polygons(pts, polygons).min())
+    polys = [as_points(p) for p in polygons]
+    lo = np.array([p.min(axis=0) for p in polys]) - _BOX_SLACK_M  # (K, 2)
+    hi = np.array([p.max(axis=0) for p in polys]) + _BOX_SLACK_M
+    if len(pts) > 1:
+        p0, p1 = pts[:-1], pts[1:]
+        s_lo, s_hi = np.minimum(p0, p1), np.maximum(p0, p1)
+        meet = np.all((s_lo[:, None, :] <= hi[None]) & (s_hi[:, None, :] >= lo[None]), axis=2)  # (N - 1, K)
+        rows = np.flatnonzero(meet.any(axis=1))
+        if len(rows):
+            seg_a, seg_b = polygons_edges([polys[j] for j in np.flatnonzero(meet.any(axis=0))])
+            if segments_intersect(p0[rows], p1[rows], seg_a, seg_b).any():
+                return 0.0
+    dx = np.maximum(np.maximum(lo[None, :, 0] - pts[:, None, 0], pts[:, None, 0] - hi[None, :, 0]), 0.0)
+    dy = np.maximum(np.maximum(lo[None, :, 1] - pts[:, None, 1], pts[:, None, 1] - hi[None, :, 1]), 0.0)
+    box2 = dx * dx + dy * dy  # (N, K): squared distance to each slackened box, a lower bound
+    nearest2 = box2.min(axis=0)
+    best = math.inf
+    for j in np.argsort(nearest2, kind="stable"):
+        if nearest2[j] > best * best:
+            break
+        sel = pts[box2[:, j] <= best * best] if math.isfinite(best) else pts
+        a, b = polygon_edges(polys[j])
+        d = np.where(points_in_convex_polygon(sel, polys[j]), 0.0, point_segment_distance(sel, a, b).min(axis=1))
+        best = min(best, float(d.min()))
+    return best
+
+
+_BOX_SLACK_M = 1e-6  # bounding boxes grown by this for the pruning only, far above rounding at mission scale
 
 
 def plan(

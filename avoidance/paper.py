@@ -224,7 +224,7 @@ class PaperController:
         points = np.array(obs.xy) + ahead
         near = self._prepared.near(obs.x_m, obs.y_m, reach + 1.0)
         need = swept_clearance_m(task.vehicle, cfg.sc)
-        return len(near) > 0 and self._prepared.clearance(points, near) < need
+        return len(near) > 0 and self._prepared.closer_than(points, need, near)
 
     def _too_close(self, obs: Observation) -> bool:
         limit = self._task.vehicle.half_width_m + self.config.close_m
@@ -249,7 +249,7 @@ class PaperController:
         lo, hi = remaining.min(axis=0) - need, remaining.max(axis=0) + need
         centre, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
         near = self._prepared.near(float(centre[0]), float(centre[1]), float(np.hypot(*half)))
-        if len(near) and self._prepared.clearance(remaining, near) < need:
+        if len(near) and self._prepared.closer_than(remaining, need, near):
             self._set_mode(SupervisorMode.SAFE_CONTROLLER, "a new obstacle blocks the path")
 
     def _try_plan(self, obs: Observation) -> None:

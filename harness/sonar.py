@@ -92,9 +92,10 @@ class EchoSounder:
         """``ray_distances_m``: distances along the cone's rays (a sequence), negative or >= max range for no hit."""
         r_max = self.max_range_m
         ray, true_range = -1, None
-        for i, r in enumerate(ray_distances_m):
-            if 0.0 <= r < r_max and (true_range is None or r < true_range):
-                ray, true_range = i, float(r)
+        hits = [r for r in ray_distances_m if 0.0 <= r < r_max]
+        if hits:  # the nearest return; its first ray (every ray with that distance is a hit)
+            true_range = float(min(hits))
+            ray = list(ray_distances_m).index(true_range)
         return self._corrupt(true_range, ray)
 
     def _corrupt(self, true_range: float | None, ray: int) -> Echo:

@@ -48,8 +48,23 @@ def fuse_into(existing: list[np.ndarray], new: list[np.ndarray], fuse_distance_m
     `concave` suite, ideal plant: 4 of 10 seeds collided that way).
     Returns (the new M, whether it changed). Polygons are convex and CCW.
     """
+    result, _, changed = fuse_into_boxed(existing, [_bbox(m) for m in existing], new, fuse_distance_m,
+                                         vertices_only, covers_free)
+    return result, changed
+
+
+Box = tuple[float, float, float, float]
+
+
+def fuse_into_boxed(existing: list[np.ndarray], existing_boxes: list[Box], new: list[np.ndarray],
+                    fuse_distance_m: float, vertices_only: bool = False,
+                    covers_free: Callable[[np.ndarray], bool] | None = None
+                    ) -> tuple[list[np.ndarray], list[Box], bool]:
+    """``fuse_into`` with M's bounding boxes kept by the caller (the mapper fuses several times a second
+    into tens of obstacles, and recomputing their boxes each time cost as much as the fusion itself).
+    Returns (the new M, its boxes, whether it changed)."""
     result = list(existing)
-    boxes = [_bbox(m) for m in result]  # cheap reject: most pairs are far apart
+    boxes = list(existing_boxes)  # cheap reject: most pairs are far apart
     changed = False
     for poly in new:
         poly = convex_hull(poly)
@@ -77,7 +92,7 @@ def fuse_into(existing: list[np.ndarray], new: list[np.ndarray], fuse_distance_m
         result.append(poly)
         boxes.append(box)
         changed = True
-    return result, changed
+    return result, boxes, changed
 
 
 def covers_points(polygon: np.ndarray, points: np.ndarray) -> bool:
@@ -99,8 +114,9 @@ def _qualifies(p: np.ndarray, q: np.ndarray, fuse_distance_m: float, vertices_on
     return gap < fuse_distance_m or (gap == 0.0 and convex_polygons_overlap(p, q))
 
 
-def _bbox(p: np.ndarray) -> tuple[float, float, float, float]:
-    return (float(p[:, 0].min()), float(p[:, 1].min()), float(p[:, 0].max()), float(p[:, 1].max()))
+def _bbox(p: np.ndarray) -> Box:
+    (x0, y0), (x1, y1) = p.min(axis=0).tolist(), p.max(axis=0).tolist()
+    return (x0, y0, x1, y1)
 
 
 def _bbox_gap(a: tuple[float, float, float, float], b: tuple[float, float, float, float]) -> float:

@@ -12,7 +12,7 @@ from avoidance.geometry import polygons_edges
 from avoidance.interface import Ping
 from avoidance.mapping.config import MappingConfig
 from avoidance.mapping.free_water import FreeWater
-from avoidance.mapping.fusion import fuse_into
+from avoidance.mapping.fusion import fuse_into_boxed
 from avoidance.mapping.grid import HimmGrid, build_grid, hit_points, is_valid_range, local_origin
 from avoidance.mapping.segments import (
     cone_bar,
@@ -138,9 +138,9 @@ class ObstacleMapper:
                                     cfg.free_hit_ratio) if cfg.free_water else None
         self._near: list[tuple[float, float, float]] = []  # recent near echoes: time, axis point
         self.near_bars = 0
-        self._obstacles: list[np.ndarray] = []
-        self._obstacles, _ = fuse_into([], [np.asarray(p, dtype=float) for p in known_obstacles],
-                                       self.config.fuse_distance_m, self.config.fuse_vertices_only)
+        self._obstacles, self._boxes, _ = fuse_into_boxed(
+            [], [], [np.asarray(p, dtype=float) for p in known_obstacles], self.config.fuse_distance_m,
+            self.config.fuse_vertices_only)
         self.version = 0  # increments every time M changes
         self.valid_pings = 0
         self.mapping_calls = 0
@@ -179,8 +179,9 @@ class ObstacleMapper:
             return False
         bar = cone_bar(np.array([hx, hy]), ping.bearing_rad, ping.range_m, cfg.cell_m,
                        math.radians(cfg.cone_half_angle_deg))
-        self._obstacles, changed = fuse_into(self._obstacles, [bar], cfg.fuse_distance_m, cfg.fuse_vertices_only,
-                                             None if self.free_water is None else self.free_water.covers)
+        self._obstacles, self._boxes, changed = fuse_into_boxed(
+            self._obstacles, self._boxes, [bar], cfg.fuse_distance_m, cfg.fuse_vertices_only,
+            None if self.free_water is None else self.free_water.covers)
         self.near_bars += 1
         self.version += int(changed)
         return changed
@@ -197,9 +198,9 @@ class ObstacleMapper:
         self.last_batch = batch
         self.mapping_calls += 1
         self.dropped_hits += batch.dropped_hits
-        self._obstacles, changed = fuse_into(self._obstacles, batch.obstacles, self.config.fuse_distance_m,
-                                             self.config.fuse_vertices_only,
-                                             None if self.free_water is None else self.free_water.covers)
+        self._obstacles, self._boxes, changed = fuse_into_boxed(
+            self._obstacles, self._boxes, batch.obstacles, self.config.fuse_distance_m,
+            self.config.fuse_vertices_only, None if self.free_water is None else self.free_water.covers)
         q = self.config.keep_newest  # keep the q newest of D and X, or reset them (q = 0)
         n = self.config.batch_size
         for buf in (self._origins, self._bearings, self._ranges):
