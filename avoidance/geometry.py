@@ -99,14 +99,18 @@ def point_polygon_distance(points: np.ndarray, vertices: np.ndarray) -> np.ndarr
 
 def convex_polygons_overlap(p: np.ndarray, q: np.ndarray) -> bool:
     """Separating-axis test: True when two convex polygons intersect or touch."""
-    for poly in (as_points(p), as_points(q)):
+    p, q = as_points(p), as_points(q)
+    for poly in (p, q):
         a, b = polygon_edges(poly)
-        normals = np.stack([(b - a)[:, 1], -(b - a)[:, 0]], axis=1)
-        proj_p = as_points(p) @ normals.T
-        proj_q = as_points(q) @ normals.T
-        if np.any((proj_p.max(axis=0) < proj_q.min(axis=0)) | (proj_q.max(axis=0) < proj_p.min(axis=0))):
+        normals_t = (b - a).T[::-1] * _FLIP  # rows (e_y, -e_x): the edge normals, transposed
+        proj_p, proj_q = p @ normals_t, q @ normals_t
+        if (_max(proj_p, axis=0) < _min(proj_q, axis=0)).any() or (_max(proj_q, axis=0) < _min(proj_p, axis=0)).any():
             return False
     return True
+
+
+_FLIP = np.array([[1.0], [-1.0]])
+_min, _max = np.minimum.reduce, np.maximum.reduce
 
 
 def segments_intersect(

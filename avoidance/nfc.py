@@ -225,10 +225,29 @@ def clearance_to_polygons(points: np.ndarray, polygons: list[np.ndarray]) -> np.
         return np.full(len(p), np.inf)
     seg_a, seg_b = polygons_edges(polygons)
     dist = point_segment_distance(p, seg_a, seg_b).min(axis=1)
+    # Only a polygon whose (slightly grown) box holds a point can hold it: test those alone.
+    starts = np.cumsum([0] + [len(poly) for poly in polygons[:-1]])
+    lo, hi = np.minimum.reduceat(seg_a, starts) - 1e-3, np.maximum.reduceat(seg_a, starts) + 1e-3
+    in_box = np.all((p[:, None, :] >= lo[None]) & (p[:, None, :] <= hi[None]), axis=2)  # (N, K)
     inside = np.zeros(len(p), dtype=bool)
-    for poly in polygons:
-        inside |= points_in_convex_polygon(p, poly)
+    for j in np.flatnonzero(in_box.any(axis=0)):
+        inside |= points_in_convex_polygon(p, polygons[j])
     return np.where(inside, 0.0, dist)
+
+
+def _route_within(poly: np.ndarray, q0: np.ndarray, q1: np.ndarray, limit_m: float) -> bool:
+    """``_polygon_route_distance(poly, q0, q1) < limit_m``, exactly: the gap between the route's and the
+    polygon's bounding boxes is a lower bound of that distance and rejects most polygons for free."""
+    (px0, py0), (px1, py1) = np.minimum.reduce(poly).tolist(), np.maximum.reduce(poly).tolist()
+    ax, ay, bx, by = float(q0[0]), float(q0[1]), float(q1[0]), float(q1[1])
+    gx = max(px0 - max(ax, bx), min(ax, bx) - px1, 0.0)
+    gy = max(py0 - max(ay, by), min(ay, by) - py1, 0.0)
+    if gx * gx + gy * gy >= (limit_m + _BOX_SLACK_M) ** 2:
+        return False
+    # A vertex within the limit decides it too (the distance is at most the vertex's; 0 if they meet).
+    if limit_m > 0.0 and point_segment_distance(poly, q0[None], q1[None]).min() < limit_m:
+        return True
+    return _polygon_route_distance(poly, q0, q1) < limit_m
 
 
 def _polygon_route_distance(poly: np.ndarray, q0: np.ndarray, q1: np.ndarray) -> float:
@@ -300,7 +319,7 @@ def candidate_targets(
     unit = route / distance_m
     normal = np.array([-unit[1], unit[0]])
     yaw_d = math.atan2(route[1], route[0])
-    blocking = [poly for poly in polygons if _polygon_route_distance(poly, q, goal) < clearance_m]
+    blocking = [poly for poly in polygons if _route_within(poly, q, goal, clearance_m)]
     out: list[tuple[np.ndarray, float, str]] = []
     if blocking:
         far_m = max(float(((poly - q) @ unit).max()) for poly in blocking)
@@ -338,7 +357,7 @@ def workspace(
     center = 0.5 * (q + target)
     reach_m = 0.5 * float(np.hypot(*(target - q)))
     for poly in polygons:
-        if _polygon_route_distance(poly, q, target) < config.workspace_margin_m:
+        if _route_within(as_points(poly), q, target, config.workspace_margin_m):
             reach_m = max(reach_m, float(np.hypot(*(as_points(poly) - center).T).max()))
     return center, reach_m + config.workspace_margin_m
 
@@ -436,8 +455,8 @@ def path_clearance(xy: np.ndarray, polygons: list[np.ndarray]) -> float:
     if not polygons:
         return math.inf
     polys = [as_points(p) for p in polygons]
-    lo = np.array([p.min(axis=0) for p in polys]) - _BOX_SLACK_M  # (K, 2)
-    hi = np.array([p.max(axis=0) for p in polys]) + _BOX_SLACK_M
+    lo = np.array([np.minimum.reduce(p) for p in polys]) - _BOX_SLACK_M  # (K, 2)
+    hi = np.array([np.maximum.reduce(p) for p in polys]) + _BOX_SLACK_M
     if len(pts) > 1:
         p0, p1 = pts[:-1], pts[1:]
         s_lo, s_hi = np.minimum(p0, p1), np.maximum(p0, p1)

@@ -115,7 +115,7 @@ def _qualifies(p: np.ndarray, q: np.ndarray, fuse_distance_m: float, vertices_on
 
 
 def _bbox(p: np.ndarray) -> Box:
-    (x0, y0), (x1, y1) = p.min(axis=0).tolist(), p.max(axis=0).tolist()
+    (x0, y0), (x1, y1) = np.minimum.reduce(p).tolist(), np.maximum.reduce(p).tolist()
     return (x0, y0, x1, y1)
 
 
