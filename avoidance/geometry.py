@@ -28,7 +28,7 @@ def point_segment_distance(points: np.ndarray, seg_a: np.ndarray, seg_b: np.ndar
     a = as_points(seg_a)[None, :, :]
     ab = as_points(seg_b)[None, :, :] - a
     length2 = np.maximum(np.einsum("...i,...i", ab, ab), 1e-300)
-    t = np.clip(np.einsum("...i,...i", p - a, ab) / length2, 0.0, 1.0)
+    t = np.minimum(np.maximum(np.einsum("...i,...i", p - a, ab) / length2, 0.0), 1.0)  # np.clip, minus its wrapper
     closest = a + t[..., None] * ab
     return np.linalg.norm(p - closest, axis=-1)
 
@@ -150,15 +150,20 @@ class PolygonSet:
     def __init__(self, polygons: list[np.ndarray]) -> None:
         self.polygons = [as_points(p) for p in polygons]
         n = len(self.polygons)
-        self.bbox = np.array([[*p.min(axis=0), *p.max(axis=0)] for p in self.polygons]).reshape(n, 4)
         counts = np.array([len(p) for p in self.polygons], dtype=np.int64)
         self._starts = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64) if n else np.zeros(0, np.int64)
         self._counts = counts
         if n:
             self.seg_a = np.concatenate(self.polygons)
-            self.seg_b = np.concatenate([np.concatenate((p[1:], p[:1])) for p in self.polygons])
+            # Each polygon's edges end at its next vertex, the last one at its first.
+            nxt = np.arange(1, len(self.seg_a) + 1)
+            nxt[self._starts + counts - 1] = self._starts
+            self.seg_b = self.seg_a[nxt]
+            self.bbox = np.concatenate([np.minimum.reduceat(self.seg_a, self._starts),
+                                        np.maximum.reduceat(self.seg_a, self._starts)], axis=1)
         else:
             self.seg_a = self.seg_b = np.zeros((0, 2))
+            self.bbox = np.zeros((0, 4))
         self._edge = self.seg_b - self.seg_a
         self._length2 = np.maximum(np.einsum("ij,ij->i", self._edge, self._edge), 1e-300)
         self._last = (0.0, 0.0, -math.inf)  # (x, y, distance to the nearest box) of the last full query
@@ -214,15 +219,15 @@ class PolygonSet:
         if len(indices) == 0:
             return math.inf
         p = as_points(points)
-        edges = np.concatenate([np.arange(s, s + c) for s, c in zip(self._starts[indices], self._counts[indices],
-                                                                    strict=True)])
+        counts = self._counts[indices]
+        group_starts = np.cumsum(counts) - counts  # where each chosen polygon's edges start in ``edges``
+        edges = np.arange(int(counts.sum())) + np.repeat(self._starts[indices] - group_starts, counts)
         a, e = self.seg_a[edges], self._edge[edges]
         rel = p[:, None, :] - a[None, :, :]  # (N, M, 2)
-        t = np.clip((rel[..., 0] * e[:, 0] + rel[..., 1] * e[:, 1]) / self._length2[edges], 0.0, 1.0)
+        t = np.minimum(np.maximum((rel[..., 0] * e[:, 0] + rel[..., 1] * e[:, 1]) / self._length2[edges], 0.0), 1.0)
         dx = rel[..., 0] - t * e[:, 0]
         dy = rel[..., 1] - t * e[:, 1]
         best = float(np.sqrt((dx * dx + dy * dy).min()))
         cross = e[:, 0] * rel[..., 1] - e[:, 1] * rel[..., 0]  # >= 0 on the inner side of a CCW edge
-        group_starts = np.concatenate([[0], np.cumsum(self._counts[indices])[:-1]])
         inside = np.minimum.reduceat(cross, group_starts, axis=1) >= 0.0  # (N, chosen polygons)
         return 0.0 if inside.any() else best

@@ -29,7 +29,7 @@ class HimmGrid:
 
     def occupied(self, threshold: int) -> tuple[np.ndarray, np.ndarray]:
         """Centres (N, 2) and counts (N,) of the cells whose count exceeds ``threshold`` (C or S)."""
-        ix, iy = np.nonzero(self.counts > threshold)
+        ix, iy = (self.counts > threshold).nonzero()
         return self.cell_centers(ix, iy), self.counts[ix, iy]
 
     def as_image(self) -> np.ndarray:
@@ -59,6 +59,13 @@ def hit_points(origins_xy: np.ndarray, bearings_rad: np.ndarray, ranges_m: np.nd
     return np.asarray(origins_xy, dtype=float) + r[:, None] * np.stack([np.cos(b), np.sin(b)], axis=1)
 
 
+def median(values: np.ndarray) -> float:
+    """``np.median`` of a 1-D array, the same value without its generic-axis machinery (10 us a call)."""
+    s = np.sort(values)
+    n = len(s)
+    return float(s[n // 2]) if n % 2 else float((s[n // 2 - 1] + s[n // 2]) / 2.0)
+
+
 def local_origin(hits_xy: np.ndarray, cell_x_m: float, cell_y_m: float,
                  shape: tuple[int, int]) -> tuple[float, float]:
     """A grid corner that centres G on the batch's median hit, snapped to the global cell lattice.
@@ -66,7 +73,8 @@ def local_origin(hits_xy: np.ndarray, cell_x_m: float, cell_y_m: float,
     The median ignores the outliers; snapping makes consecutive grids share cell boundaries, so the
     same hits fall in the same cells whichever batch they are in.
     """
-    centre = np.median(np.asarray(hits_xy, dtype=float), axis=0) if len(hits_xy) else np.zeros(2)
+    hits = np.asarray(hits_xy, dtype=float)
+    centre = (median(hits[:, 0]), median(hits[:, 1])) if len(hits) else (0.0, 0.0)
     ix0 = math.floor(centre[0] / cell_x_m) - shape[0] // 2
     iy0 = math.floor(centre[1] / cell_y_m) - shape[1] // 2
     return (ix0 * cell_x_m, iy0 * cell_y_m)

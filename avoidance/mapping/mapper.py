@@ -13,7 +13,7 @@ from avoidance.interface import Ping
 from avoidance.mapping.config import MappingConfig
 from avoidance.mapping.free_water import FreeWater
 from avoidance.mapping.fusion import fuse_into_boxed
-from avoidance.mapping.grid import HimmGrid, build_grid, hit_points, is_valid_range, local_origin
+from avoidance.mapping.grid import HimmGrid, build_grid, hit_points, is_valid_range, local_origin, median
 from avoidance.mapping.segments import (
     cone_bar,
     cone_squares,
@@ -105,20 +105,13 @@ def _segment_support(segments: np.ndarray, hits: np.ndarray, origins: np.ndarray
         raw = hits[near] - hits[near].mean(axis=0)
         d_raw = np.linalg.svd(raw, full_matrices=False)[2][0] if len(raw) >= 2 else d
         sin_raw = np.abs(np.cos(bearings[near]) * d_raw[1] - np.sin(bearings[near]) * d_raw[0])
-        keep[i] = _median(sin_raw) >= sin_min
+        keep[i] = median(sin_raw) >= sin_min
         view = origins[near].mean(axis=0) - a
         sign[i] = -1.0 if d[0] * view[1] - d[1] * view[0] > 0 else 1.0
         incidence = np.arccos(np.clip(sin_angle, 0.0, 1.0))  # theta, from the surface normal
         offset = ranges[near] * (np.cos(np.maximum(incidence - cone, 0.0)) - np.cos(incidence))
         margin[i] = float(np.quantile(offset, config.margin_quantile))
     return keep, sign, margin
-
-
-def _median(values: np.ndarray) -> float:
-    """``np.median`` of a 1-D array, the same value without its generic-axis machinery (10 us a call)."""
-    s = np.sort(values)
-    n = len(s)
-    return float(s[n // 2]) if n % 2 else float((s[n // 2 - 1] + s[n // 2]) / 2.0)
 
 
 class ObstacleMapper:
