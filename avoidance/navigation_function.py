@@ -64,6 +64,7 @@ class DipolarField:
     _ab_conj: np.ndarray = field(init=False, repr=False)
     _inv_len2: np.ndarray = field(init=False, repr=False)
     _j_d: np.ndarray = field(init=False, repr=False)
+    _scalars: tuple[float, ...] = field(init=False, repr=False)  # plain floats for the per-step sums
 
     def __post_init__(self) -> None:
         q_d = np.asarray(self.target_xy, dtype=float).reshape(2)
@@ -100,6 +101,9 @@ class DipolarField:
         object.__setattr__(
             self, "_j_d", np.array([math.cos(self.target_yaw_rad), math.sin(self.target_yaw_rad)])
         )
+        # Unboxed once: indexing numpy arrays for six scalars cost a third of a rollout step.
+        object.__setattr__(self, "_scalars", (*q_d.tolist(), *self._j_d.tolist(), *c.tolist(),
+                                              float(self.r_world_m**2), 1.0 / self.k, float(self.eps_m2)))
 
     @property
     def n_segments(self) -> int:
@@ -147,10 +151,11 @@ def _log_potential_at(fld: DipolarField, x_m: float, y_m: float, beta: np.ndarra
     ``beta``: the squared segment distances at this point if already known (``_heading_terms`` computes
     the very same array), which saves the rollout its second pass over the segments.
     """
-    rx, ry = x_m - float(fld.target_xy[0]), y_m - float(fld.target_xy[1])
-    s = rx * float(fld._j_d[0]) + ry * float(fld._j_d[1])
-    wx, wy = x_m - float(fld.center_xy[0]), y_m - float(fld.center_xy[1])
-    beta_0 = fld.r_world_m**2 - (wx * wx + wy * wy)
+    tx, ty, jx, jy, cx, cy, r2, _, _ = fld._scalars
+    rx, ry = x_m - tx, y_m - ty
+    s = rx * jx + ry * jy
+    wx, wy = x_m - cx, y_m - cy
+    beta_0 = r2 - (wx * wx + wy * wy)
     if beta is None:
         ap = complex(x_m, y_m) - fld._a_c
         t = np.minimum(np.maximum((ap * fld._ab_conj).real * fld._inv_len2, 0.0), 1.0)
@@ -268,17 +273,16 @@ def _heading_terms(
 ) -> tuple[float, float, float, np.ndarray | None]:
     """``_heading_rate_beta`` plus the beta_i array (None at the target), for ``_log_potential_at``."""
     qx, qy = x_m, y_m
-    rx, ry = qx - float(fld.target_xy[0]), qy - float(fld.target_xy[1])
-    jx, jy = float(fld._j_d[0]), float(fld._j_d[1])
+    tx, ty, jx, jy, cx, cy, r2, inv_k, eps = fld._scalars
+    rx, ry = qx - tx, qy - ty
     s = rx * jx + ry * jy
     gamma = rx * rx + ry * ry
     if gamma == 0.0:
         beta_at_target = _segment_offsets(fld, np.array([[qx, qy]]))[1]
         return fld.target_yaw_rad, 0.0, float(beta_at_target.min(initial=np.inf)), None
-    inv_k = 1.0 / fld.k
-    wx, wy = qx - float(fld.center_xy[0]), qy - float(fld.center_xy[1])
-    beta_0 = fld.r_world_m**2 - (wx * wx + wy * wy)
-    h = fld.eps_m2 + s * s
+    wx, wy = qx - cx, qy - cy
+    beta_0 = r2 - (wx * wx + wy * wy)
+    h = eps + s * s
     # Segments as complex numbers (x + iy): half the array operations of separate x and y arrays.
     ap = complex(qx, qy) - fld._a_c
     t_raw = (ap * fld._ab_conj).real * fld._inv_len2
@@ -303,7 +307,7 @@ def _heading_terms(
     dy = 2.0 * ry / gamma - inv_k * (a_h * jy - 2.0 * wy / beta_0 + 2.0 * sum_ey)
     # Its Jacobian (symmetric): gamma, H, beta_0 and segment terms.
     g2 = 4.0 / (gamma * gamma)
-    b_h = 2.0 * (fld.eps_m2 - s * s) / (h * h)
+    b_h = 2.0 * (eps - s * s) / (h * h)
     b_0, b_00 = 2.0 / beta_0, 4.0 / (beta_0 * beta_0)
     diag = 2.0 / gamma + inv_k * (b_0 - 2.0 * n_end)
     jxx = diag - g2 * rx * rx - inv_k * (b_h * jx * jx - b_00 * wx * wx - cxx)

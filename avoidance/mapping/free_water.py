@@ -21,6 +21,9 @@ import numpy as np
 from avoidance.interface import Ping
 
 
+_ONE = np.int32(1)
+
+
 class FreeWater:
     """Counts of beams passing through, and of echoes ending in, world cells; the track counts as free."""
 
@@ -59,10 +62,11 @@ class FreeWater:
         self._queue = []
         c, s = np.cos(bearing), np.sin(bearing)
         ox, oy, _ = self._index(x, y)
-        np.add.at(self.free, (oy, ox), self.min_count)  # the vehicle was here: free beyond doubt
+        # np.add.at takes its fast path (20x) only on a flat array with a value of the array's own dtype.
+        np.add.at(self.free.ravel(), oy * self.cells + ox, np.int32(self.min_count))  # the vehicle was here: free
         echo = rng > 0.0
         hx, hy, _ = self._index(x[echo] + rng[echo] * c[echo], y[echo] + rng[echo] * s[echo])
-        np.add.at(self.hits, (hy, hx), 1)
+        np.add.at(self.hits.ravel(), hy * self.cells + hx, _ONE)
         reach = np.where(echo, rng - self.margin_m, 0.0)
         step = 0.5 * self.cell_m
         n = np.maximum(np.ceil((reach - 1.0) / step), 0).astype(np.int64)
@@ -73,7 +77,7 @@ class FreeWater:
         ix, iy, inside = self._index(x[beam] + t * c[beam], y[beam] + t * s[beam])
         flat = iy * self.cells + ix
         pairs = np.unique(beam[inside] * (self.cells * self.cells) + flat)  # each cell once per beam
-        np.add.at(self.free.ravel(), pairs % (self.cells * self.cells), 1)
+        np.add.at(self.free.ravel(), pairs % (self.cells * self.cells), _ONE)
 
     def covers(self, polygon: np.ndarray) -> bool:
         """Whether the convex polygon covers a cell of free water (cell centres inside the polygon)."""
