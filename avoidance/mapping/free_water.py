@@ -20,7 +20,6 @@ import numpy as np
 
 from avoidance.interface import Ping
 
-
 _ONE = np.int32(1)
 
 
