@@ -15,6 +15,8 @@ import numpy as np
 
 def as_points(points: np.ndarray) -> np.ndarray:
     """View any (2,) or (N, 2) input as a float (N, 2) array."""
+    if type(points) is np.ndarray and points.dtype == np.float64 and points.ndim == 2:
+        return points  # the common case, without np.atleast_2d's wrapper
     return np.atleast_2d(np.asarray(points, dtype=float))
 
 
@@ -214,11 +216,16 @@ class PolygonSet:
 
     def clearance(self, points: np.ndarray, indices: np.ndarray | None = None) -> float:
         """Least distance from the points to the chosen polygons (all by default), 0 if a point is inside."""
+        return self.clearances((points,), indices)[0]
+
+    def clearances(self, point_sets: tuple[np.ndarray, ...], indices: np.ndarray | None = None) -> list[float]:
+        """``clearance`` of each set of points, in one pass (the safe controller tests two arcs a step)."""
         if indices is None:
             indices = np.arange(len(self.polygons))
         if len(indices) == 0:
-            return math.inf
-        p = as_points(points)
+            return [math.inf] * len(point_sets)
+        sets = [as_points(q) for q in point_sets]
+        p = sets[0] if len(sets) == 1 else np.concatenate(sets)
         counts = self._counts[indices]
         group_starts = np.cumsum(counts) - counts  # where each chosen polygon's edges start in ``edges``
         edges = np.arange(int(counts.sum())) + np.repeat(self._starts[indices] - group_starts, counts)
@@ -227,7 +234,12 @@ class PolygonSet:
         t = np.minimum(np.maximum((rel[..., 0] * e[:, 0] + rel[..., 1] * e[:, 1]) / self._length2[edges], 0.0), 1.0)
         dx = rel[..., 0] - t * e[:, 0]
         dy = rel[..., 1] - t * e[:, 1]
-        best = float(np.sqrt((dx * dx + dy * dy).min()))
+        d2 = _min(dx * dx + dy * dy, axis=1)  # (N,)
         cross = e[:, 0] * rel[..., 1] - e[:, 1] * rel[..., 0]  # >= 0 on the inner side of a CCW edge
-        inside = np.minimum.reduceat(cross, group_starts, axis=1) >= 0.0  # (N, chosen polygons)
-        return 0.0 if inside.any() else best
+        inside = (np.minimum.reduceat(cross, group_starts, axis=1) >= 0.0).any(axis=1)  # (N,)
+        out, start = [], 0
+        for q in sets:  # min is exact in any order: the same value as one min over the (N, M) distances
+            stop = start + len(q)
+            out.append(0.0 if inside[start:stop].any() else float(np.sqrt(_min(d2[start:stop]))))
+            start = stop
+        return out

@@ -597,13 +597,12 @@ class PathTracker:
     def progress_m(self) -> float:
         return float(self._s[self._index])
 
-    def _distance_to_polyline_near(self, q: np.ndarray, i: int) -> float:
+    def _distance_to_polyline_near(self, qx: float, qy: float, i: int) -> float:
         """Distance to the two path segments meeting at point i (not just to the point).
 
         Plain floats: two segments are too few for numpy's call overhead, and this runs every step.
         """
         lo, hi = max(i - 1, 0), min(i + 1, len(self._xs) - 1)
-        qx, qy = float(q[0]), float(q[1])
         xs, ys = self._xs, self._ys
         best = math.inf
         for j in range(lo, hi):
@@ -631,7 +630,7 @@ class PathTracker:
             if d2 < best_d2:
                 best_i, best_d2 = i, d2
         self._index = best_i
-        self._cross_track_m = self._distance_to_polyline_near(np.array([x_m, y_m]), best_i)
+        self._cross_track_m = self._distance_to_polyline_near(float(x_m), float(y_m), best_i)
         length = s_list[-1]
         remaining_m = length - s_list[best_i]
         # Abeam the end counts only near the end: a path that loops back may end behind its start.

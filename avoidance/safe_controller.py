@@ -165,7 +165,7 @@ def check_viability(x_m: float, y_m: float, yaw_rad: float, polygons: list[np.nd
     if len(near) == 0:
         return Viability(True, True, math.inf, math.inf, pose, radius, step, arc)
     arcs = (semicircle(*pose, radius, LEFT, step, arc), semicircle(*pose, radius, RIGHT, step, arc))
-    left, right = prepared.clearance(arcs[0], near), prepared.clearance(arcs[1], near)
+    left, right = prepared.clearances(arcs, near)
     return Viability(left > need, right > need, left, right, pose, radius, step, arc, arcs)
 
 
