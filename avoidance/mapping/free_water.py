@@ -83,13 +83,15 @@ class FreeWater:
         if self.origin_xy is None:
             return False
         self._flush()
-        lo = np.floor((polygon.min(axis=0) - self.origin_xy) / self.cell_m).astype(int)
-        hi = np.ceil((polygon.max(axis=0) - self.origin_xy) / self.cell_m).astype(int)
-        lo, hi = np.clip(lo, 0, self.cells), np.clip(hi, 0, self.cells)
-        if np.any(hi <= lo):
+        lo = np.floor((np.minimum.reduce(polygon) - self.origin_xy) / self.cell_m).astype(int)
+        hi = np.ceil((np.maximum.reduce(polygon) - self.origin_xy) / self.cell_m).astype(int)
+        (x0, y0), (x1, y1) = lo.tolist(), hi.tolist()
+        x0, y0, x1, y1 = (min(max(v, 0), self.cells) for v in (x0, y0, x1, y1))
+        if x1 <= x0 or y1 <= y0:
             return False
-        free = self.free[lo[1]:hi[1], lo[0]:hi[0]]
-        hits = self.hits[lo[1]:hi[1], lo[0]:hi[0]]
+        lo = np.array([x0, y0])
+        free = self.free[y0:y1, x0:x1]
+        hits = self.hits[y0:y1, x0:x1]
         evidence = (free >= self.min_count) & (free >= self.hit_ratio * hits)
         if not evidence.any():
             return False

@@ -13,7 +13,7 @@ from avoidance.interface import Ping
 from avoidance.mapping.config import MappingConfig
 from avoidance.mapping.free_water import FreeWater
 from avoidance.mapping.fusion import fuse_into_boxed
-from avoidance.mapping.grid import HimmGrid, build_grid, hit_points, is_valid_range, local_origin, median
+from avoidance.mapping.grid import HimmGrid, build_grid, hit_points, is_valid_range, local_origin, median, quantile
 from avoidance.mapping.segments import (
     cone_bar,
     cone_squares,
@@ -110,7 +110,7 @@ def _segment_support(segments: np.ndarray, hits: np.ndarray, origins: np.ndarray
         sign[i] = -1.0 if d[0] * view[1] - d[1] * view[0] > 0 else 1.0
         incidence = np.arccos(np.clip(sin_angle, 0.0, 1.0))  # theta, from the surface normal
         offset = ranges[near] * (np.cos(np.maximum(incidence - cone, 0.0)) - np.cos(incidence))
-        margin[i] = float(np.quantile(offset, config.margin_quantile))
+        margin[i] = quantile(offset, config.margin_quantile)
     return keep, sign, margin
 
 

@@ -13,7 +13,7 @@ import numpy as np
 
 from avoidance.geometry import points_in_convex_polygon
 from avoidance.mapping.config import MappingConfig
-from avoidance.mapping.grid import HimmGrid
+from avoidance.mapping.grid import HimmGrid, median
 
 
 def hough_rows(lines: np.ndarray | None, width: int) -> np.ndarray:
@@ -225,8 +225,8 @@ def cone_squares(grid: HimmGrid, cells: np.ndarray, flat: np.ndarray, bearings_r
     gw = grid.counts.shape[1]
     for ix, iy in cells:
         mine = flat == ix * gw + iy
-        b = float(np.median(bearings_rad[mine]))
-        d = float(np.median(ranges_m[mine]))
+        b = median(bearings_rad[mine])
+        d = median(ranges_m[mine])
         centre = grid.cell_centers(np.array([ix]), np.array([iy]))[0]
         out.append(cone_bar(centre, b, d, min(grid.cell_x_m, grid.cell_y_m), half_angle_rad))
     return out
