@@ -103,6 +103,8 @@ class _WorldPlant:
             raise ValueError("the hull is not on a free joint: build worlds with harness.world.compose_world")
         self._qpos = int(m.jnt_qposadr[joint])
         self._qvel = int(m.jnt_dofadr[joint])
+        self._qpos_view = self.data.qpos[self._qpos: self._qpos + 7]  # views: see _cam_xpos
+        self._qvel_view = self.data.qvel[self._qvel: self._qvel + 6]
         self._hull_geom = m.geom(names.scoped(names.HULL_GEOM)).id
         self._camera = m.camera(names.scoped(names.ECHO_CAMERA)).id
         range_sensor = m.sensor(names.scoped(names.ECHO_RANGE_SENSOR))
@@ -113,7 +115,13 @@ class _WorldPlant:
         self._cone_adr = self._range_adr + cone  # sensordata addresses of the rays inside the cone
         self._cone_dirs = [tuple(row) for row in directions[cone].tolist()]  # camera-frame unit rays
         self._cone_dirs_arr = np.ascontiguousarray(directions[cone])
+        # Views into the MjData buffers (fixed for its lifetime): looking them up costs more than the maths.
+        self._cam_xpos = self.data.cam_xpos[self._camera]
+        self._cam_xmat = self.data.cam_xmat[self._camera]
+        self._cam_xmat_t = self._cam_xmat.reshape(3, 3).T
         self._ray_vec = np.zeros(3 * len(cone))
+        self._ray_vec_3 = self._ray_vec.reshape(-1, 3)
+        self._n_rays, self._max_range_m = len(cone), float(config.sonar.max_range_m)
         self._ray_geom = np.zeros(len(cone), dtype=np.int32)
         self._ray_dist = np.zeros(len(cone))
         self._sounder = EchoSounder(config.noise, config.sonar.max_range_m, config.sonar.blanking_m, sonar_rng)
@@ -135,11 +143,9 @@ class _WorldPlant:
         2.7x as much (13 us against 36 us here), which alone kept the plant above 1.3x the physics. A test
         holds the two to the same distances. Needs the camera pose of the current state (mj_camlight).
         """
-        d = self.data
-        m = d.cam_xmat[self._camera].reshape(3, 3)
-        np.matmul(self._cone_dirs_arr, m.T, out=self._ray_vec.reshape(-1, 3))
-        mujoco.mj_multiRay(self.model, d, d.cam_xpos[self._camera], self._ray_vec, None, 1, self._hull_body,
-                           self._ray_geom, self._ray_dist, None, len(self._cone_dirs), self.config.sonar.max_range_m)
+        np.matmul(self._cone_dirs_arr, self._cam_xmat_t, out=self._ray_vec_3)
+        mujoco.mj_multiRay(self.model, self.data, self._cam_xpos, self._ray_vec, None, 1, self._hull_body,
+                           self._ray_geom, self._ray_dist, None, self._n_rays, self._max_range_m)
         return self._ray_dist.tolist()
 
     def _ping(self, time_s: float) -> None:
@@ -147,10 +153,9 @@ class _WorldPlant:
 
         Plain floats throughout: a ping is a few dozen numbers, too few for numpy's per-call overhead.
         """
-        d = self.data
         echo = self._sounder.measure(self._cast_cone())
-        px, py, pz = d.cam_xpos[self._camera].tolist()
-        m = d.cam_xmat[self._camera].tolist()  # row-major 3 x 3; the camera looks along its -z column
+        px, py, pz = self._cam_xpos.tolist()
+        m = self._cam_xmat.tolist()  # row-major 3 x 3; the camera looks along its -z column
         bearing = math.atan2(-m[5], -m[2])
         hit = None
         if echo.true_range_m is not None:
@@ -254,9 +259,8 @@ class MujocoPlant(_WorldPlant):
         Identical to the MJCF's nav sensors (framepos, framequat, velocimeter, gyro at the `nav` site at
         the hull's origin), which are evaluated only at pings; a test checks they agree.
         """
-        q, v = self._qpos, self._qvel
-        x, y, z, qw, qx, qy, qz = self.data.qpos[q: q + 7].tolist()
-        vx, vy, vz, wx, wy, wz = self.data.qvel[v: v + 6].tolist()
+        x, y, z, qw, qx, qy, qz = self._qpos_view.tolist()
+        vx, vy, vz, wx, wy, wz = self._qvel_view.tolist()
         roll, pitch, yaw = quat_to_euler(qw, qx, qy, qz)
         # First column of the rotation matrix: the body x axis in the world (for the surge speed);
         # third row: the world z component of a body vector (for the heading rate).

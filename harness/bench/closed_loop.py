@@ -57,15 +57,22 @@ def _task(scenario: Scenario, plant, config: PlantConfig) -> Task:
                 scenario.goal_radius_m, scenario.effective_time_limit_s, config.ctrl_dt_s, plant.vehicle, config.sonar)
 
 
-def closed_loop(scenario: Scenario, config: PlantConfig, controller: str, n_ctrl: int, recorder=None):
-    """Run (c) or (d); returns (seconds, physics steps, commands, thrust rows)."""
+def closed_loop(scenario: Scenario, config: PlantConfig, controller: str, n_ctrl: int, recorder=None,
+                record: bool = False):
+    """Run (c) or (d); returns (seconds, physics steps, commands, thrust rows).
+
+    ``record`` keeps the commands and the thrust of every loop step, for (a) and (b) to replay; the
+    timed runs leave it off, as ``harness.evaluate`` does.
+    """
     streams = episode_streams(SEED)
     plant = make_plant("mujoco", scenario, config, streams["sonar"])
     task = _task(scenario, plant, config)
     ctrl = resolve_controller(controller)()
     ctrl.reset(task, streams["controller"])
-    commands = []
-    plant.thrust_log = thrust = []
+    commands: list = []
+    thrust: list = []
+    if record:
+        plant.thrust_log = thrust
     if recorder is not None:
         recorder.begin(EpisodeSpec("bench", scenario, SEED, controller), plant, task)
     start = time.perf_counter()
@@ -78,7 +85,8 @@ def closed_loop(scenario: Scenario, config: PlantConfig, controller: str, n_ctrl
         obs = plant.observe()
         if recorder is not None:
             recorder.step(obs, command, telemetry, plant)
-        commands.append(command)
+        if record:
+            commands.append(command)
     if recorder is not None:
         row = {"suite": "bench", "scenario": scenario.name, "seed": SEED, "controller": controller,
                "plant": "mujoco", "outcome": "timeout", "valid_returns": plant.valid_returns}
@@ -106,7 +114,7 @@ def main(argv: list[str]) -> int:
     args = parser.parse_args(argv)
     scenario, config = forty_obstacle_world(), PlantConfig()
     n_ctrl = round(args.seconds / config.ctrl_dt_s)
-    _, _, commands, thrust = closed_loop(scenario, config, args.controller, n_ctrl)  # the trajectory to replay
+    _, _, commands, thrust = closed_loop(scenario, config, args.controller, n_ctrl, record=True)  # to replay
     rates: dict[str, list[float]] = {"a": [], "b": [], "c": [], "d": []}
     with tempfile.TemporaryDirectory() as tmp:
         for k in range(args.repeats):
