@@ -161,9 +161,12 @@ def _log_potential_at(fld: DipolarField, x_m: float, y_m: float, beta: np.ndarra
         t = np.minimum(np.maximum((ap * fld._ab_conj).real * fld._inv_len2, 0.0), 1.0)
         e = ap - t * fld._ab_c
         beta = e.real * e.real + e.imag * e.imag
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ln_beta = float(np.log(beta).sum())
-        ln_b = math.log(fld.eps_m2 + s * s) + (math.log(beta_0) if beta_0 > 0.0 else math.nan) + ln_beta
+    if len(beta) and _min(beta) > 0.0:  # the rollout's case; errstate alone would cost 2 us
+        ln_beta = float(np.add.reduce(np.log(beta)))
+    else:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ln_beta = float(np.add.reduce(np.log(beta)))
+    ln_b = math.log(fld.eps_m2 + s * s) + (math.log(beta_0) if beta_0 > 0.0 else math.nan) + ln_beta
     gamma = rx * rx + ry * ry
     return (math.log(gamma) if gamma > 0.0 else -math.inf) - ln_b / fld.k
 
