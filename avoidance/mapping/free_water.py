@@ -75,8 +75,12 @@ class FreeWater:
         t = 1.0 + step * (np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n))
         ix, iy, inside = self._index(x[beam] + t * c[beam], y[beam] + t * s[beam])
         flat = iy * self.cells + ix
-        pairs = np.unique(beam[inside] * (self.cells * self.cells) + flat)  # each cell once per beam
-        np.add.at(self.free.ravel(), pairs % (self.cells * self.cells), _ONE)
+        # Each cell once per beam. Along a straight beam the cell indices are monotone in x and in y, so a
+        # beam never re-enters a cell it left: dropping repeats of the previous sample is np.unique's set.
+        keys = beam[inside] * (self.cells * self.cells) + flat
+        first = np.ones(len(keys), dtype=bool)
+        first[1:] = keys[1:] != keys[:-1]
+        np.add.at(self.free.ravel(), flat[first], _ONE)
 
     def covers(self, polygon: np.ndarray) -> bool:
         """Whether the convex polygon covers a cell of free water (cell centres inside the polygon)."""
