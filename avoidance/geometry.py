@@ -189,8 +189,8 @@ class PolygonSet:
         dx = np.maximum(np.maximum(b[:, 0] - x_m, x_m - b[:, 2]), 0.0)
         dy = np.maximum(np.maximum(b[:, 1] - y_m, y_m - b[:, 3]), 0.0)
         d2 = dx * dx + dy * dy
-        self._last = (x_m, y_m, math.sqrt(float(d2.min())))
-        return np.flatnonzero(d2 <= reach_m * reach_m)
+        self._last = (x_m, y_m, math.sqrt(float(_min(d2))))
+        return (d2 <= reach_m * reach_m).nonzero()[0]
 
     def closer_than(self, points: np.ndarray, limit_m: float, indices: np.ndarray | None = None) -> bool:
         """``clearance(points, indices) < limit_m``, exactly, at a fraction of the cost for long point lists.

@@ -175,6 +175,7 @@ class PlanResult:
     target_xy: tuple[float, float] | None = None
     target_yaw_rad: float | None = None
     attempts: tuple[PlanAttempt, ...] = ()
+    field: DipolarField | None = None  # the navigation function the accepted rollout followed
 
     @property
     def ok(self) -> bool:
@@ -550,7 +551,7 @@ def plan(
                     n_segments_in_scope=len(seg_a),
                     min_clearance_m=clearance,
                 )
-                return PlanResult(path, "ok", target_t, yaw_d, tuple(attempts))
+                return PlanResult(path, "ok", target_t, yaw_d, tuple(attempts), fld)
     first = (float(candidates[0][0][0]), float(candidates[0][0][1]))
     return PlanResult(None, attempts[0].status, first, candidates[0][1], tuple(attempts))
 

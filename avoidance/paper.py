@@ -41,8 +41,6 @@ from avoidance.nfc import (
     PathTracker,
     PlannedPath,
     plan,
-    segments_in_scope,
-    workspace,
 )
 from avoidance.safe_controller import SafeController, SafeControllerConfig, swept_clearance_m
 
@@ -268,10 +266,7 @@ class PaperController:
             self._tracker = None
             self._set_mode(SupervisorMode.NFC, f"safe: path planned to {tuple(round(c, 1) for c in result.target_xy)}")
             self._tracker = PathTracker(result.path, task.vehicle, cfg.nf.tracker)
-            center, r_world = workspace(np.array(obs.xy), np.array(result.target_xy), self._polygons, cfg.nf)
-            seg_a, seg_b = segments_in_scope(center, r_world, self._polygons)
-            self.field = DipolarField(np.array(result.target_xy), result.target_yaw_rad, seg_a, seg_b, center,
-                                      r_world, result.path.k, cfg.nf.eps_m2)
+            self.field = result.field
             self._events.append("path planned")
         else:
             self._next_plan_s = obs.time_s + cfg.replan_interval_s

@@ -112,7 +112,10 @@ def semicircle(x_m: float, y_m: float, yaw_rad: float, radius_m: float, side: fl
     cy = y_m + side * radius_m * math.cos(yaw_rad)
     start = yaw_rad - side * math.pi / 2.0
     angles = start + side * theta
-    return np.stack([cx + radius_m * np.cos(angles), cy + radius_m * np.sin(angles)], axis=1)
+    out = np.empty((len(theta), 2))
+    out[:, 0] = cx + radius_m * np.cos(angles)
+    out[:, 1] = cy + radius_m * np.sin(angles)
+    return out
 
 
 @functools.lru_cache(maxsize=16)
