@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -21,6 +21,16 @@ class HimmGrid:
     origin_xy: tuple[float, float]  # world position of the corner of cell (0, 0): the grid's min x, min y
     cell_x_m: float
     cell_y_m: float
+    # Flat indices ix * G_w + iy of the non-empty cells, ascending, when known (``build_grid``): a batch
+    # of 25 hits fills a few of 40 000 cells, and scanning them all was the mapping's largest cost.
+    nonzero_flat: np.ndarray | None = field(default=None, repr=False)
+
+    def cells_above(self, threshold: int) -> tuple[np.ndarray, np.ndarray]:
+        """(ix, iy) of the cells whose count exceeds ``threshold``, in row-major order (as np.nonzero)."""
+        if self.nonzero_flat is None or threshold < 0:
+            return (self.counts > threshold).nonzero()
+        flat = self.nonzero_flat[self.counts.ravel()[self.nonzero_flat] > threshold]
+        return np.divmod(flat, self.counts.shape[1])
 
     def cell_centers(self, ix: np.ndarray, iy: np.ndarray) -> np.ndarray:
         """World centres of cells (ix, iy), shape (N, 2)."""
@@ -29,7 +39,7 @@ class HimmGrid:
 
     def occupied(self, threshold: int) -> tuple[np.ndarray, np.ndarray]:
         """Centres (N, 2) and counts (N,) of the cells whose count exceeds ``threshold`` (C or S)."""
-        ix, iy = (self.counts > threshold).nonzero()
+        ix, iy = self.cells_above(threshold)
         return self.cell_centers(ix, iy), self.counts[ix, iy]
 
     def as_image(self) -> np.ndarray:
@@ -111,5 +121,7 @@ def build_grid(hits_xy: np.ndarray, origin_xy: tuple[float, float], cell_x_m: fl
     iy = np.floor((pts[:, 1] - origin_xy[1]) / cell_y_m)
     inside = (ix >= 0) & (ix < shape[0]) & (iy >= 0) & (iy < shape[1])
     flat = np.where(inside, ix * shape[1] + iy, -1).astype(np.int64)
-    counts = np.bincount(flat[inside], minlength=shape[0] * shape[1]).astype(np.int32).reshape(shape)
-    return HimmGrid(counts, (float(origin_xy[0]), float(origin_xy[1])), cell_x_m, cell_y_m), flat
+    counts = np.zeros(shape, dtype=np.int32)
+    np.add.at(counts.ravel(), flat[inside], np.int32(1))  # np.add.at's fast path: flat array, own dtype
+    nonzero = np.unique(flat[inside])
+    return HimmGrid(counts, (float(origin_xy[0]), float(origin_xy[1])), cell_x_m, cell_y_m, nonzero), flat

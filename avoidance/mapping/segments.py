@@ -181,7 +181,7 @@ def segment_rectangles(segments: np.ndarray, width_m: float, far_sign: np.ndarra
 
 def uncovered_cells(grid: HimmGrid, square_threshold: int, rectangles: list[np.ndarray]) -> np.ndarray:
     """(ix, iy) of the S = {C > u} cells whose centre no rectangle covers, shape (s, 2)."""
-    ix, iy = (grid.counts > square_threshold).nonzero()
+    ix, iy = grid.cells_above(square_threshold)
     keep = np.ones(len(ix), dtype=bool)
     centres = grid.cell_centers(ix, iy)
     for rect in rectangles:
