@@ -8,8 +8,9 @@ One world of 40 obstacles, the same simulated seconds for each stage, all on the
 (c) the full closed loop with a controller (default ``paper``: mapping, NFC, safe controller);
 (d) (c) with Rerun logging, the recording written at the end.
 
-Prints steps/s, real-time factors and ratios to (a) as medians over repeats; the last line is
-``closed_loop_over_physics=<steps/s of (c) / steps/s of (a)>``.
+Prints steps/s and real-time factors (medians over repeats) and each stage's ratio to (a) (the median of
+its per-repeat ratios to that repeat's (a)); the last line is
+``closed_loop_over_physics=<median per-repeat ratio of (c) to (a)>``.
 """
 
 from __future__ import annotations
@@ -107,7 +108,7 @@ def plant_replay(scenario: Scenario, config: PlantConfig, commands) -> tuple[flo
 
 def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(prog="python -m harness.bench", description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=5, help="repeats, interleaved; medians printed (5)")
+    parser.add_argument("--repeats", type=int, default=7, help="repeats, interleaved; medians printed (7)")
     parser.add_argument("--seconds", type=float, default=150.0, help="simulated seconds per stage (150)")
     parser.add_argument("--controller", default="paper", help="controller of (c) and (d) (paper)")
     parser.add_argument("--no-rerun", action="store_true", help="skip stage (d)")
@@ -132,14 +133,17 @@ def main(argv: list[str]) -> int:
         size = (pathlib.Path(tmp) / "bench-0.rrd").stat().st_size if not args.no_rerun else None
     dt = config.water.physics_dt_s
     med = {k: statistics.median(v) for k, v in rates.items() if v}
+    # Ratios pair each stage with the (a) of its own repeat: this machine's speed drifts by tens of per
+    # cent over seconds, and a drift between repeats cancels in a pair but not in a ratio of medians.
+    ratio = {k: statistics.median(r / a for r, a in zip(v, rates["a"], strict=True)) for k, v in rates.items() if v}
     print(f"world: {len(scenario.obstacles)} obstacles, physics dt {dt * 1e3:g} ms, control {config.ctrl_dt_s * 1e3:g} "
           f"ms, ping {config.sonar.ping_hz:g} Hz; {args.seconds:g} s simulated per stage, median of {args.repeats}")
     names = {"a": "(a) physics only", "b": "(b) MuJoCo plant", "c": f"(c) closed loop ({args.controller})",
              "d": "(d) (c) + Rerun logging"}
     for key, rate in med.items():
         print(f"{names[key]:<28} {rate:10.0f} steps/s   real-time x{rate * dt:6.0f}   "
-              f"ratio to (a) {rate / med['a']:.3f}")
+              f"ratio to (a) {ratio[key]:.3f}")
     if size is not None:
         print(f"one recording of {args.seconds:g} s: {size / 1e6:.2f} MB")
-    print(f"closed_loop_over_physics={med['c'] / med['a']:.3f}")
+    print(f"closed_loop_over_physics={ratio['c']:.3f}")
     return 0
