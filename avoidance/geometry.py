@@ -89,13 +89,13 @@ def points_in_convex_polygon(points: np.ndarray, vertices: np.ndarray) -> np.nda
     edge = b - a
     rel = p[:, None, :] - a[None, :, :]
     cross = edge[None, :, 0] * rel[..., 1] - edge[None, :, 1] * rel[..., 0]
-    return np.all(cross >= -1e-12, axis=1)
+    return np.logical_and.reduce(cross >= -1e-12, axis=1)  # np.all, minus its wrapper
 
 
 def point_polygon_distance(points: np.ndarray, vertices: np.ndarray) -> np.ndarray:
     """Distance from each point to a convex polygon, zero inside, shape (N,)."""
     a, b = polygon_edges(vertices)
-    dist = point_segment_distance(points, a, b).min(axis=1)
+    dist = _min(point_segment_distance(points, a, b), axis=1)
     return np.where(points_in_convex_polygon(points, vertices), 0.0, dist)
 
 
@@ -133,7 +133,7 @@ def segments_intersect(
 
     d1, d2 = orient(a, b, p0), orient(a, b, p1)
     d3, d4 = orient(p0, p1, a), orient(p0, p1, b)
-    return np.any((d1 * d2 <= 0.0) & (d3 * d4 <= 0.0), axis=1)
+    return np.logical_or.reduce((d1 * d2 <= 0.0) & (d3 * d4 <= 0.0), axis=1)
 
 
 _NONE = np.zeros(0, dtype=np.int64)

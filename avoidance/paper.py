@@ -244,7 +244,7 @@ class PaperController:
         if len(remaining) < 2:
             self._set_mode(SupervisorMode.SAFE_CONTROLLER, "the path is used up")
             return
-        lo, hi = remaining.min(axis=0) - need, remaining.max(axis=0) + need
+        lo, hi = np.minimum.reduce(remaining) - need, np.maximum.reduce(remaining) + need
         centre, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
         near = self._prepared.near(float(centre[0]), float(centre[1]), float(np.hypot(*half)))
         if len(near) and self._prepared.closer_than(remaining, need, near):

@@ -15,6 +15,8 @@ from avoidance.geometry import (
     polygon_edges,
 )
 
+_min = np.minimum.reduce
+
 
 def polygon_gap_m(p: np.ndarray, q: np.ndarray, vertices_only: bool = False) -> float:
     """Distance between two convex polygons, 0 when they overlap or touch.
@@ -27,8 +29,8 @@ def polygon_gap_m(p: np.ndarray, q: np.ndarray, vertices_only: bool = False) -> 
         return 0.0
     if vertices_only:
         return float(np.min(np.linalg.norm(p[:, None, :] - q[None, :, :], axis=-1)))
-    return float(min(point_segment_distance(p, *polygon_edges(q)).min(),
-                     point_segment_distance(q, *polygon_edges(p)).min()))
+    return float(min(_min(point_segment_distance(p, *polygon_edges(q)), axis=None),
+                     _min(point_segment_distance(q, *polygon_edges(p)), axis=None)))
 
 
 def fuse_into(existing: list[np.ndarray], new: list[np.ndarray], fuse_distance_m: float,
@@ -71,7 +73,7 @@ def fuse_into_boxed(existing: list[np.ndarray], existing_boxes: list[Box], new: 
         if len(poly) < 3:
             continue
         box = _bbox(poly)
-        if any(_bbox_gap(box, b) == 0.0 and np.all(points_in_convex_polygon(poly, m))
+        if any(_bbox_gap(box, b) == 0.0 and np.logical_and.reduce(points_in_convex_polygon(poly, m))
                for m, b in zip(result, boxes, strict=True)):
             continue
         refused: set[int] = set()  # indices (into the current result) whose hull with poly covers free water

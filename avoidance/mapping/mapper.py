@@ -102,11 +102,13 @@ def _segment_support(segments: np.ndarray, hits: np.ndarray, origins: np.ndarray
         sin_angle = np.abs(np.cos(bearings[near]) * d[1] - np.sin(bearings[near]) * d[0])
         # The check uses the direction of the raw hits, not of the cells: a short run of cells on one
         # axis can stair-step 10 degrees off it, raw hits on one axis stay on it.
-        raw = hits[near] - hits[near].mean(axis=0)
+        near_hits = hits[near]
+        raw = near_hits - np.add.reduce(near_hits, axis=0) / len(near_hits)  # .mean(axis=0), minus its wrapper
         d_raw = np.linalg.svd(raw, full_matrices=False)[2][0] if len(raw) >= 2 else d
         sin_raw = np.abs(np.cos(bearings[near]) * d_raw[1] - np.sin(bearings[near]) * d_raw[0])
         keep[i] = median(sin_raw) >= sin_min
-        view = origins[near].mean(axis=0) - a
+        near_origins = origins[near]
+        view = np.add.reduce(near_origins, axis=0) / len(near_origins) - a
         sign[i] = -1.0 if d[0] * view[1] - d[1] * view[0] > 0 else 1.0
         incidence = np.arccos(np.clip(sin_angle, 0.0, 1.0))  # theta, from the surface normal
         offset = ranges[near] * (np.cos(np.maximum(incidence - cone, 0.0)) - np.cos(incidence))

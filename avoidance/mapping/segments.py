@@ -28,12 +28,12 @@ def hough_rows(lines: np.ndarray | None, width: int) -> np.ndarray:
 
 def _fit_run(points: np.ndarray, half_cell_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Total-least-squares line through points: (direction, end a, end b), ends half a cell beyond."""
-    centre = points.mean(axis=0)
+    centre = np.add.reduce(points, axis=0) / len(points)  # points.mean(axis=0) without its wrapper
     _, _, vt = np.linalg.svd(points - centre, full_matrices=False)
     direction = vt[0] if vt[0][0] > 0 or (vt[0][0] == 0 and vt[0][1] > 0) else -vt[0]  # deterministic sign
     t = (points - centre) @ direction
-    a = centre + (t.min() - half_cell_m) * direction
-    return direction, a, centre + (t.max() + half_cell_m) * direction
+    a = centre + (np.minimum.reduce(t) - half_cell_m) * direction
+    return direction, a, centre + (np.maximum.reduce(t) + half_cell_m) * direction
 
 
 def _runs_on_line(points: np.ndarray, free: np.ndarray, centre: np.ndarray, direction: np.ndarray,
@@ -41,14 +41,14 @@ def _runs_on_line(points: np.ndarray, free: np.ndarray, centre: np.ndarray, dire
     """Indices of the free points within ``band_m`` of a line, split where the gap exceeds max_gap_m."""
     rel = points - centre
     dist = np.abs(rel[:, 0] * direction[1] - rel[:, 1] * direction[0])
-    idx = np.flatnonzero(free & (dist <= band_m))
+    idx = (free & (dist <= band_m)).nonzero()[0]
     if len(idx) < config.min_points:
         return []
     t = rel[idx] @ direction
     order = np.argsort(t, kind="stable")
     idx, t = idx[order], t[order]
-    cuts = np.flatnonzero(np.diff(t) > config.max_gap_m) + 1
-    return [run for run in np.split(idx, cuts) if len(run) >= config.min_points]
+    bounds = [0, *((t[1:] - t[:-1] > config.max_gap_m).nonzero()[0] + 1).tolist(), len(idx)]  # cut at gaps
+    return [idx[a:b] for a, b in zip(bounds[:-1], bounds[1:], strict=True) if b - a >= config.min_points]
 
 
 def _accept(points: np.ndarray, run: np.ndarray, config: MappingConfig) -> np.ndarray | None:
@@ -74,21 +74,23 @@ def segments_split(cells_xy: np.ndarray, config: MappingConfig) -> tuple[np.ndar
     segments: list[np.ndarray] = []
     if len(cells_xy) < config.min_points:
         return np.zeros((0, 4)), owner
-    shift = cells_xy.mean(axis=0)
+    shift = np.add.reduce(cells_xy, axis=0) / len(cells_xy)
     pts = cells_xy - shift
     theta_step = math.radians(config.hough_theta_deg)
     max_rho = float(np.abs(pts).max()) * math.sqrt(2.0) + config.cell_m
     votes_needed = max(2, config.min_points // 2)  # a line's votes split between neighbouring rho bins
+    shift2 = np.tile(shift, 2)
     while len(segments) < config.max_segments:
         free = owner < 0
-        if free.sum() < config.min_points:
+        pts_free = pts[free]
+        if len(pts_free) < config.min_points:
             break
         lines = hough_rows(cv2.HoughLinesPointSet(
-            pts[free].astype(np.float32).reshape(-1, 1, 2), config.max_segments, votes_needed,
+            pts_free.astype(np.float32).reshape(-1, 1, 2), config.max_segments, votes_needed,
             -max_rho, max_rho, config.line_band_m, 0.0, math.pi, theta_step), 3)
         # Cheap vectorised pre-check: most candidates are neighbours of a line already tried.
         normals = np.stack([np.cos(lines[:, 2]), np.sin(lines[:, 2])], axis=1)
-        near = np.abs(pts[free] @ normals.T - lines[:, 1]) <= config.line_band_m
+        near = np.abs(pts_free @ normals.T - lines[:, 1]) <= config.line_band_m
         found = False
         for _, rho, theta in lines[near.sum(axis=0) >= config.min_points]:
             normal = np.array([math.cos(theta), math.sin(theta)])
@@ -101,11 +103,13 @@ def segments_split(cells_xy: np.ndarray, config: MappingConfig) -> tuple[np.ndar
                 continue
             inliers = np.concatenate(runs)
             d, _, _ = _fit_run(pts[inliers], 0.0)
-            for run in _runs_on_line(pts, free, pts[inliers].mean(axis=0), d, config, config.line_band_m):
+            on_line = pts[inliers]
+            for run in _runs_on_line(pts, free, np.add.reduce(on_line, axis=0) / len(on_line), d, config,
+                                     config.line_band_m):
                 seg = _accept(pts, run, config)
                 if seg is not None and len(segments) < config.max_segments:
                     owner[run] = len(segments)
-                    segments.append(seg + np.tile(shift, 2))
+                    segments.append(seg + shift2)
                     found = True
             if found:
                 break
