@@ -29,7 +29,7 @@ from avoidance.geometry import (
     segments_intersect,
 )
 from avoidance.interface import VehicleSpec
-from avoidance.navigation_function import DipolarField, _log_potential_at, _yaw_rate_terms
+from avoidance.navigation_function import DipolarField, _heading_terms, _log_potential_at
 
 ROLLOUT_STATUSES = ("arrived", "too_close", "trapped", "not_converged", "overshot", "left_workspace", "too_long")
 
@@ -392,6 +392,7 @@ def rollout(
     far2 = config.rollout_far_m**2
     max_length_m = (config.max_path_ratio * math.hypot(x_m - qd_x, y_m - qd_y)
                     + 2.0 * math.pi * vehicle.min_turn_radius_m)
+    k_psi, two_pi = config.k_psi_per_s, 2.0 * math.pi
     xs, ys, yaws, rates = [x_m], [y_m], [yaw_rad], []
     x, y, yaw = x_m, y_m, yaw_rad
     best_v, best_t = math.inf, 0.0
@@ -410,7 +411,10 @@ def rollout(
         if (x - cx) ** 2 + (y - cy) ** 2 >= fld.r_world_m**2:
             status = "left_workspace"
             break
-        w, beta_min, beta = _yaw_rate_terms(fld, x, y, yaw, speed, config.k_psi_per_s, w_max)
+        # The yaw-rate law (navigation_function._yaw_rate_terms), inlined: this loop is the planner's cost.
+        psi_h, rate, beta_min, beta = _heading_terms(fld, x, y, yaw, speed)
+        w = -k_psi * ((yaw - psi_h + math.pi) % two_pi - math.pi) + rate
+        w = min(max(w, -w_max), w_max) if math.isfinite(w) else 0.0
         closest_beta = min(closest_beta, beta_min)
         if beta_min < min_beta2:
             status = "too_close"
