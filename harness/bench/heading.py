@@ -80,8 +80,8 @@ def main(argv: list[str]) -> int:
     ms = _median_us(lambda: nfc.rollout(0.0, 0.0, 0.0, fld, vehicle, config, vehicle.half_width_m),
                     max(1, args.calls // 1000), args.repeats) / 1e3
     length_m = float(np.hypot(*np.diff(roll.xy, axis=0).T).sum())
-    print(f"  rollout to the goal ({roll.status}, {length_m:.0f} m, {len(roll.xy) - 1} steps of "
-          f"{config.rollout_dt_s} s near segments, {config.rollout_far_dt_s} s away): {ms:8.2f} ms")
+    print(f"  rollout to the goal ({roll.status}, {length_m:.0f} m, {len(roll.xy) - 1} poses, adaptive steps of "
+          f"{config.rollout_dt_s}-{config.rollout_max_dt_s} s): {ms:8.2f} ms")
     if not math.isfinite(ms):
         return 1
     return 0

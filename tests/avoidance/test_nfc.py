@@ -74,12 +74,15 @@ def test_planned_paths_reach_the_goal_with_clearance(name):
         assert nfc.path_clearance(path.xy, polygons) >= required - 1e-3
         assert path.min_clearance_m == pytest.approx(nfc.path_clearance(path.xy, polygons))
         assert np.abs(path.yaw_rate_radps).max() <= VEHICLE.max_yaw_rate_radps
-        # Consecutive poses are one exact Dubins step apart (the path is flyable by eq. (1)); the step is
-        # the fine one near obstacles and the far one away from them.
+        # Consecutive poses are one exact Dubins arc apart (the path is flyable by eq. (1)), no longer than
+        # rollout_draw_dt_s; at 1 m/s an arc's duration is its turn over its rate, or its chord when straight.
         for i in range(len(path.yaw_rate_radps)):
-            ends = [dubins_step(*path.xy[i], path.yaw_rad[i], 1.0, path.yaw_rate_radps[i], dt)
-                    for dt in (CONFIG.rollout_dt_s, CONFIG.rollout_far_dt_s)]
-            assert min(np.abs(np.array(e) - [*path.xy[i + 1], path.yaw_rad[i + 1]]).max() for e in ends) < 1e-9
+            w = path.yaw_rate_radps[i]
+            turn = path.yaw_rad[i + 1] - path.yaw_rad[i]
+            dt = turn / w if abs(w) > 1e-6 else float(np.hypot(*(path.xy[i + 1] - path.xy[i])))
+            assert 0.0 < dt <= CONFIG.rollout_draw_dt_s + 1e-9
+            end = dubins_step(*path.xy[i], path.yaw_rad[i], 1.0, w, dt)
+            assert np.abs(np.array(end) - [*path.xy[i + 1], path.yaw_rad[i + 1]]).max() < 1e-6
 
 
 def test_symmetric_wall_traps_every_k_and_the_detour_target_recovers():
@@ -155,8 +158,8 @@ def test_no_obstacles_gives_the_straight_line():
     result = nfc.plan(0.0, 0.0, 0.0, (30.0, 0.0), [], VEHICLE, CONFIG)
     assert result.ok and result.target_xy == (30.0, 0.0)
     assert np.abs(result.path.xy[:, 1]).max() < 1e-9
-    # It stops within one (far) step inside the arrival radius.
-    assert result.path.length_m == pytest.approx(30.0 - CONFIG.arrival_radius_m, abs=CONFIG.rollout_far_dt_s)
+    # It stops within one (longest) step inside the arrival radius.
+    assert result.path.length_m == pytest.approx(30.0 - CONFIG.arrival_radius_m, abs=CONFIG.rollout_max_dt_s)
 
 
 def test_plan_reports_why_it_failed():
@@ -225,6 +228,8 @@ def test_plan_rejects_bad_input(args, match):
     "kwargs, match",
     [
         ({"rollout_dt_s": 0.0}, "rollout_dt_s"),
+        ({"rollout_max_dt_s": 0.1}, "rollout_max_dt_s=0.1 is below rollout_dt_s=0.2"),
+        ({"rollout_max_dt_s": 2.5}, "k_psi_per_s \\* rollout_max_dt_s = 2.5 must be < 2"),
         ({"k_min": 300.0}, "k_min=300.0 exceeds k_max"),
         ({"clearance_margin_m": -1.0}, "clearance_margin_m"),
         ({"k_retry_factors": ()}, "k_retry_factors"),
