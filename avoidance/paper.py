@@ -232,8 +232,9 @@ class PaperController:
     def _on_map_change(self, obs: Observation) -> None:
         """A new obstacle: the NFC keeps its path only while the path stays clear of the new map.
 
-        The path's points are 0.2 m apart, far below the clearance asked, so testing its points (against
-        the obstacles near it only) is as good as testing its segments and costs a fraction.
+        The path's points are at most 0.6 m apart (``rollout_draw_dt_s``), so a mapped edge crossing the path
+        passes within 0.3 m of a point, inside the clearance asked: testing its points (against the
+        obstacles near it only) is as good as testing its segments and costs a fraction.
         """
         if self.mode is not SupervisorMode.NFC or self._tracker is None:
             return

@@ -42,13 +42,13 @@ def test_suite_meets_its_threshold(rows, controller, suite):
     assert success >= threshold, f"{controller} in {suite}: success {success:.0%} below its threshold {threshold:.0%}"
 
 
-@pytest.mark.parametrize("key", sorted(KNOWN), ids=lambda k: f"{k[0]}-{k[1]}-{k[2]}")
-def test_known_failure_still_fails_the_same_way(rows, key):
-    controller, suite, seed = key
-    (row,) = [r for r in rows if r["controller"] == controller and r["suite"] == suite and r["seed"] == seed]
-    assert row["outcome"] == KNOWN[key]["outcome"], (
-        f"{controller} in {suite} seed {seed} now ends in {row['outcome']}: "
-        "remove it from known_failures in thresholds.json")
+def test_known_failures_still_fail_the_same_way(rows):
+    """Each listed known failure (none today) still ends as listed: a fix must also update the file."""
+    for (controller, suite, seed), known in sorted(KNOWN.items()):
+        (row,) = [r for r in rows if r["controller"] == controller and r["suite"] == suite and r["seed"] == seed]
+        assert row["outcome"] == known["outcome"], (
+            f"{controller} in {suite} seed {seed} now ends in {row['outcome']}: "
+            "remove it from known_failures in thresholds.json")
 
 
 def test_thresholds_file_is_consistent():
