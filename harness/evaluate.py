@@ -27,6 +27,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from multiprocessing import get_context
 
+from harness import THREAD_VARIABLES
 from harness.controllers import ControllerSpecError, check_controller, default_controller
 from harness.episode import EpisodeSpec, run_episode
 from harness.plant import PlantConfig, plant_names
@@ -140,9 +141,6 @@ def _with_reference_path(scenario: Scenario) -> Scenario:
 
     found = shortest_feasible_path(scenario, turn_radius_m=DESIGN_TURN_RADIUS_M)
     return dataclasses.replace(scenario, reference_path_m=found.length_m if found else None)
-
-
-THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
 
 def _worker_init() -> None:

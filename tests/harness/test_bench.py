@@ -1,0 +1,22 @@
+"""The benchmarks run as a sweep worker does (issue 8): one BLAS thread, pinned before numpy loads."""
+
+import os
+import subprocess
+import sys
+
+from harness import THREAD_VARIABLES
+
+
+def test_bench_pins_blas_threads_before_numpy_loads():
+    code = ("import sys, os; import harness.bench; assert 'numpy' not in sys.modules, 'numpy loaded first'; "
+            f"print(','.join(os.environ[v] for v in {THREAD_VARIABLES!r}))")
+    env = {k: v for k, v in os.environ.items() if k not in THREAD_VARIABLES}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == ",".join("1" for _ in THREAD_VARIABLES)
+
+
+def test_bench_leaves_a_thread_setting_of_the_environment_alone():
+    code = "import os, harness.bench; print(os.environ['OPENBLAS_NUM_THREADS'])"
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "2"}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "2"
