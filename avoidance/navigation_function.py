@@ -337,38 +337,12 @@ def yaw_rate_command(
 
     The heading error is wrapped to [-pi, pi) so the vehicle turns the short way round.
     """
-    return _yaw_rate_and_beta(fld, x_m, y_m, yaw_rad, speed_mps, k_psi_per_s, max_yaw_rate_radps)[0]
-
-
-def _yaw_rate_and_beta(
-    fld: DipolarField,
-    x_m: float,
-    y_m: float,
-    yaw_rad: float,
-    speed_mps: float,
-    k_psi_per_s: float,
-    max_yaw_rate_radps: float,
-) -> tuple[float, float]:
-    """yaw_rate_command plus min_i beta_i at the pose, for rollouts that watch their clearance."""
-    return _yaw_rate_terms(fld, x_m, y_m, yaw_rad, speed_mps, k_psi_per_s, max_yaw_rate_radps)[:2]
-
-
-def _yaw_rate_terms(
-    fld: DipolarField,
-    x_m: float,
-    y_m: float,
-    yaw_rad: float,
-    speed_mps: float,
-    k_psi_per_s: float,
-    max_yaw_rate_radps: float,
-) -> tuple[float, float, np.ndarray | None]:
-    """``_yaw_rate_and_beta`` plus the beta_i array (see ``_heading_terms``)."""
-    psi_h, rate, beta_min, beta = _heading_terms(fld, x_m, y_m, yaw_rad, speed_mps)
+    psi_h, rate, _, _ = _heading_terms(fld, x_m, y_m, yaw_rad, speed_mps)
     error = (yaw_rad - psi_h + math.pi) % (2.0 * math.pi) - math.pi
     w = -k_psi_per_s * error + rate
     if not math.isfinite(w):  # on a segment: no direction; the rollout's clearance check stops there
         w = 0.0
-    return min(max(w, -max_yaw_rate_radps), max_yaw_rate_radps), beta_min, beta
+    return min(max(w, -max_yaw_rate_radps), max_yaw_rate_radps)
 
 
 def isoclines(

@@ -429,7 +429,7 @@ def rollout(
         if (x - cx) ** 2 + (y - cy) ** 2 >= fld.r_world_m**2:
             status = "left_workspace"
             break
-        # The yaw-rate law (navigation_function._yaw_rate_terms), inlined: this loop is the planner's cost.
+        # The yaw-rate law (navigation_function.yaw_rate_command), inlined: this loop is the planner's cost.
         psi_h, rate, beta_min, beta = _heading_terms(fld, x, y, yaw, speed)
         w = -k_psi * ((yaw - psi_h + math.pi) % two_pi - math.pi) + rate
         w = min(max(w, -w_max), w_max) if math.isfinite(w) else 0.0
