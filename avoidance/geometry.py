@@ -115,6 +115,29 @@ _FLIP = np.array([[1.0], [-1.0]])
 _min, _max = np.minimum.reduce, np.maximum.reduce
 
 
+def polygon_boxes(polygons: list[np.ndarray], vertices: np.ndarray | None = None) -> np.ndarray:
+    """Bounding boxes (x0, y0, x1, y1) of the polygons, shape (K, 4), in one pass over their vertices.
+
+    ``vertices``: the polygons' vertices stacked in order, if the caller already has them.
+    """
+    if not polygons:
+        return np.zeros((0, 4))
+    starts = np.cumsum([0] + [len(p) for p in polygons[:-1]])
+    v = np.concatenate(polygons) if vertices is None else vertices
+    return np.concatenate([np.minimum.reduceat(v, starts), np.maximum.reduceat(v, starts)], axis=1)
+
+
+def box_distance2(points: np.ndarray, boxes: np.ndarray) -> np.ndarray:
+    """Squared distance from each point to each box (x0, y0, x1, y1), 0 inside, shape (N, K).
+
+    A lower bound of the point's distance to anything inside the box: the cheap test before an exact one.
+    """
+    p = as_points(points)
+    dx = np.maximum(np.maximum(boxes[None, :, 0] - p[:, None, 0], p[:, None, 0] - boxes[None, :, 2]), 0.0)
+    dy = np.maximum(np.maximum(boxes[None, :, 1] - p[:, None, 1], p[:, None, 1] - boxes[None, :, 3]), 0.0)
+    return dx * dx + dy * dy
+
+
 def segments_intersect(
     p0: np.ndarray, p1: np.ndarray, seg_a: np.ndarray, seg_b: np.ndarray
 ) -> np.ndarray:
@@ -161,11 +184,9 @@ class PolygonSet:
             nxt = np.arange(1, len(self.seg_a) + 1)
             nxt[self._starts + counts - 1] = self._starts
             self.seg_b = self.seg_a[nxt]
-            self.bbox = np.concatenate([np.minimum.reduceat(self.seg_a, self._starts),
-                                        np.maximum.reduceat(self.seg_a, self._starts)], axis=1)
         else:
             self.seg_a = self.seg_b = np.zeros((0, 2))
-            self.bbox = np.zeros((0, 4))
+        self.bbox = polygon_boxes(self.polygons, self.seg_a)
         self._edge = self.seg_b - self.seg_a
         self._length2 = np.maximum(np.einsum("ij,ij->i", self._edge, self._edge), 1e-300)
         self._last = (0.0, 0.0, -math.inf)  # (x, y, distance to the nearest box) of the last full query
@@ -205,10 +226,7 @@ class PolygonSet:
         if len(indices) == 0:
             return False
         p = as_points(points)
-        b = self.bbox[indices]
-        dx = np.maximum(np.maximum(b[None, :, 0] - p[:, None, 0], p[:, None, 0] - b[None, :, 2]), 0.0)
-        dy = np.maximum(np.maximum(b[None, :, 1] - p[:, None, 1], p[:, None, 1] - b[None, :, 3]), 0.0)
-        close = dx * dx + dy * dy < (limit_m + 1e-9) ** 2  # (N, K)
+        close = box_distance2(p, self.bbox[indices]) < (limit_m + 1e-9) ** 2  # (N, K)
         rows, cols = np.flatnonzero(close.any(axis=1)), np.flatnonzero(close.any(axis=0))
         if len(rows) == 0:
             return False

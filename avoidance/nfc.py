@@ -22,8 +22,10 @@ import numpy as np
 from avoidance.dubins import dubins_step
 from avoidance.geometry import (
     as_points,
+    box_distance2,
     point_segment_distance,
     points_in_convex_polygon,
+    polygon_boxes,
     polygon_edges,
     polygons_edges,
     segments_intersect,
@@ -242,9 +244,7 @@ def clearance_to_polygons(points: np.ndarray, polygons: list[np.ndarray]) -> np.
     seg_a, seg_b = polygons_edges(polygons)
     dist = point_segment_distance(p, seg_a, seg_b).min(axis=1)
     # Only a polygon whose (slightly grown) box holds a point can hold it: test those alone.
-    starts = np.cumsum([0] + [len(poly) for poly in polygons[:-1]])
-    lo, hi = np.minimum.reduceat(seg_a, starts) - 1e-3, np.maximum.reduceat(seg_a, starts) + 1e-3
-    in_box = np.all((p[:, None, :] >= lo[None]) & (p[:, None, :] <= hi[None]), axis=2)  # (N, K)
+    in_box = box_distance2(p, polygon_boxes(polygons, seg_a) + _INSIDE_SLACK) == 0.0  # (N, K)
     inside = np.zeros(len(p), dtype=bool)
     for j in np.flatnonzero(in_box.any(axis=0)):
         inside |= points_in_convex_polygon(p, polygons[j])
@@ -484,8 +484,8 @@ def path_clearance(xy: np.ndarray, polygons: list[np.ndarray]) -> float:
     if not polygons:
         return math.inf
     polys = [as_points(p) for p in polygons]
-    lo = np.array([np.minimum.reduce(p) for p in polys]) - _BOX_SLACK_M  # (K, 2)
-    hi = np.array([np.maximum.reduce(p) for p in polys]) + _BOX_SLACK_M
+    boxes = polygon_boxes(polys) + _BOX_SLACK_M * np.array([-1.0, -1.0, 1.0, 1.0])
+    lo, hi = boxes[:, :2], boxes[:, 2:]
     if len(pts) > 1:
         p0, p1 = pts[:-1], pts[1:]
         s_lo, s_hi = np.minimum(p0, p1), np.maximum(p0, p1)
@@ -495,9 +495,7 @@ def path_clearance(xy: np.ndarray, polygons: list[np.ndarray]) -> float:
             seg_a, seg_b = polygons_edges([polys[j] for j in np.flatnonzero(meet.any(axis=0))])
             if segments_intersect(p0[rows], p1[rows], seg_a, seg_b).any():
                 return 0.0
-    dx = np.maximum(np.maximum(lo[None, :, 0] - pts[:, None, 0], pts[:, None, 0] - hi[None, :, 0]), 0.0)
-    dy = np.maximum(np.maximum(lo[None, :, 1] - pts[:, None, 1], pts[:, None, 1] - hi[None, :, 1]), 0.0)
-    box2 = dx * dx + dy * dy  # (N, K): squared distance to each slackened box, a lower bound
+    box2 = box_distance2(pts, boxes)  # (N, K): squared distance to each slackened box, a lower bound
     nearest2 = box2.min(axis=0)
     best = math.inf
     for j in np.argsort(nearest2, kind="stable"):
@@ -511,6 +509,7 @@ def path_clearance(xy: np.ndarray, polygons: list[np.ndarray]) -> float:
 
 
 _BOX_SLACK_M = 1e-6  # bounding boxes grown by this for the pruning only, far above rounding at mission scale
+_INSIDE_SLACK = 1e-3 * np.array([-1.0, -1.0, 1.0, 1.0])  # boxes grown by 1 mm for the inside prefilter
 
 
 def plan(
