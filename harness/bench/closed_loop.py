@@ -10,8 +10,11 @@ One world of 40 obstacles, the same simulated seconds for each stage, all on the
 
 Prints steps/s and real-time factors (medians over repeats) and each stage's ratio to (a) (the median of
 its per-repeat ratios to that repeat's (a)), then ``closed_loop_over_physics=<median per-repeat ratio of
-(c) to (a)>``; then a real sweep of the paper suites against bare physics on its worlds
-(``harness.bench.sweep_cost``) and ``sweep_over_physics=<ratio>``. Times are CPU times by default.
+(c) to (a)>``. Then the same per control decision: physics, what the plant adds, what the controller adds
+(and its decisions' median and tail, timed in the untimed first run), and what a target ratio would leave the
+controller (``decision_budget_us``): the figure that says whether a target can be met by harness work at all.
+Then a real sweep of the paper suites against bare physics on its worlds (``harness.bench.sweep_cost``) and
+``sweep_over_physics=<ratio>``. Times are CPU times by default.
 """
 
 from __future__ import annotations
@@ -63,12 +66,24 @@ def _task(scenario: Scenario, plant, config: PlantConfig) -> Task:
                 scenario.goal_radius_m, scenario.effective_time_limit_s, config.ctrl_dt_s, plant.vehicle, config.sonar)
 
 
+TARGET = 0.7  # issue 17: the closed loop at >= 0.7x bare physics
+
+
+def decision_budget_us(physics_us: float, plant_us: float, target: float = TARGET) -> tuple[float, float]:
+    """What a closed-loop ratio of ``target`` leaves the controller per decision [us]: with this plant
+    (``plant_us``: physics and plant per decision, stage (b)) and with a plant that costs nothing beyond the
+    physics (``physics_us``, stage (a)). Negative: the target is out of reach whatever the controller."""
+    allowed = physics_us / target  # the whole decision's time at the target ratio
+    return allowed - plant_us, allowed - physics_us
+
+
 def closed_loop(scenario: Scenario, config: PlantConfig, controller: str, n_ctrl: int, recorder=None,
-                record: bool = False, clock=time.process_time):
+                record: bool = False, clock=time.process_time, decision_s: list | None = None):
     """Run (c) or (d); returns (seconds, physics steps, commands, thrust rows).
 
     ``record`` keeps the commands and the thrust of every loop step, for (a) and (b) to replay; the
-    timed runs leave it off, as ``harness.evaluate`` does.
+    timed runs leave it off, as ``harness.evaluate`` does. ``decision_s``: a list to append each
+    decision's time to (``ctrl.step`` alone, ``time.perf_counter``).
     """
     streams = episode_streams(SEED)
     plant = make_plant("mujoco", scenario, config, streams["sonar"])
@@ -84,7 +99,12 @@ def closed_loop(scenario: Scenario, config: PlantConfig, controller: str, n_ctrl
     start = clock()
     obs = plant.observe()
     for _ in range(n_ctrl):
-        command = ctrl.step(obs)
+        if decision_s is not None:
+            t0 = time.perf_counter()
+            command = ctrl.step(obs)
+            decision_s.append(time.perf_counter() - t0)
+        else:
+            command = ctrl.step(obs)
         telemetry = controller_telemetry(ctrl)
         plant.apply(command)
         plant.advance()
@@ -132,7 +152,9 @@ def main(argv: list[str]) -> int:
         water = dataclasses.replace(config.water, physics_dt_s=args.physics_dt_ms / 1e3)
         config = dataclasses.replace(config, water=water)
     n_ctrl = round(args.seconds / config.ctrl_dt_s)
-    _, _, commands, thrust = closed_loop(scenario, config, args.controller, n_ctrl, record=True)  # to replay
+    decisions: list[float] = []
+    _, _, commands, thrust = closed_loop(scenario, config, args.controller, n_ctrl, record=True,
+                                         decision_s=decisions)  # to replay
     rates: dict[str, list[float]] = {"a": [], "b": [], "c": [], "d": []}
     with tempfile.TemporaryDirectory() as tmp:
         for k in range(args.repeats):
@@ -163,6 +185,20 @@ def main(argv: list[str]) -> int:
               f"ratio to (a) {ratio[key]:.3f}")
     if size is not None:
         print(f"one recording of {args.seconds:g} s: {size / 1e6:.2f} MB")
+    # Per control decision: each stage's time for one control step, paired per repeat as the ratios are.
+    steps = round(config.ctrl_dt_s / dt)
+    per = {k: [steps / r * 1e6 for r in v] for k, v in rates.items() if v}
+    physics_us = statistics.median(per["a"])
+    plant_us = statistics.median(b - a for a, b in zip(per["a"], per["b"], strict=True))
+    ctrl_us = statistics.median(c - b for b, c in zip(per["b"], per["c"], strict=True))
+    budget, free_plant = decision_budget_us(physics_us, physics_us + plant_us)
+    times = sorted(decisions)
+    print(f"per decision ({config.ctrl_dt_s * 1e3:g} ms simulated): physics {physics_us:.0f} us, plant +{plant_us:.0f} "
+          f"us, controller ({args.controller}) +{ctrl_us:.0f} us (its decisions alone: median "
+          f"{statistics.median(times) * 1e6:.0f} us, mean {statistics.fmean(times) * 1e6:.0f}, p99 "
+          f"{times[int(0.99 * (len(times) - 1))] * 1e6:.0f})")
+    print(f"closed_loop_over_physics >= {TARGET:g} leaves the controller {budget:.0f} us a decision with this plant, "
+          f"{free_plant:.0f} us with a plant costing nothing beyond the physics")
     print(f"closed_loop_over_physics={ratio['c']:.3f}")
     if args.sweep_seeds != "none":
         from harness.bench.sweep_cost import print_result, sweep_over_physics

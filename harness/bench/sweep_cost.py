@@ -7,7 +7,9 @@ compilation all count (CPU time, because this machine is shared: wall time would
 sessions' load). Then bare ``mj_step`` on the same worlds for the same simulated seconds, one process:
 each world's model with the hull flown straight at cruise by constant trim thrust (it meets the
 obstacles on the route as the episodes do, so contact detection costs alike). Prints both in simulated
-seconds per CPU-second; the last line is ``sweep_over_physics=<sweep's / physics's>``.
+seconds per CPU-second, and the sweep's CPU by part (``cpu_by_part``: bare physics, the controller's decisions
+as the rows time them, world and plant setup, the rest); the last line is ``sweep_over_physics=<sweep's /
+physics's>``.
 """
 
 from __future__ import annotations
@@ -40,6 +42,31 @@ code = main(sys.argv[1:])
 forkserver._forkserver._stop()
 sys.exit(code)
 """
+
+
+# The sweep's fixed start-up alone: the command's imports, the forkserver's preload, the workers' start.
+_STARTUP = """
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
+import multiprocessing.forkserver as forkserver
+import harness.evaluate
+from harness.runs.sweep import PRELOAD, worker_init
+context = get_context("forkserver")
+context.set_forkserver_preload(PRELOAD)
+workers = int(sys.argv[1])
+with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=worker_init) as pool:
+    list(pool.map(abs, range(workers)))
+forkserver._forkserver._stop()
+"""
+
+
+def startup_cpu(workers: int) -> float:
+    """CPU seconds of a sweep's start-up with no episode: what ``run_pool`` starts, in a child like the sweep's."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    subprocess.run([sys.executable, "-c", _STARTUP, str(workers)], check=True, capture_output=True)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
 
 
 def run_sweep(seeds: str, workers: int, controller: str = "paper", suites=SUITES) -> tuple[float, float, list[dict]]:
@@ -91,15 +118,38 @@ def bare_physics(rows: list[dict]) -> tuple[float, float]:
     return elapsed, simulated
 
 
+TARGET = 0.6  # issue 17: the whole sweep at >= 0.6x bare physics
+
+
+def cpu_by_part(rows: list[dict], cpu_s: float, physics_s: float, ctrl_dt_s: float,
+                startup_s: float) -> dict[str, float]:
+    """The sweep's CPU-seconds split: ``physics`` (bare mj_step for the same simulated time), ``controller``
+    (each row's mean decision time x its decisions), ``setup`` (world generation and model, plant and
+    controller construction), ``startup`` (``startup_cpu``: imports, forkserver, workers) and ``rest`` (the
+    plant's loops and pings beyond the physics, episode bookkeeping and metrics, the pool's traffic). The
+    rows' times are wall times inside busy workers, so the split is an estimate; the total is measured."""
+    controller = sum((r.get("control_ms_mean") or 0.0) * 1e-3 * round((r["sim_time_s"] or 0.0) / ctrl_dt_s)
+                     for r in rows)
+    setup = sum(r.get("world_setup_s", 0.0) + r.get("plant_setup_s", 0.0) + r.get("controller_setup_s", 0.0)
+                for r in rows)
+    return {"physics": physics_s, "controller": controller, "setup": setup, "startup": startup_s,
+            "rest": cpu_s - physics_s - controller - setup - startup_s}
+
+
 def sweep_over_physics(seeds: str, workers: int, controller: str = "paper") -> dict:
+    from harness.sim.plant import PlantConfig
+
     cpu, wall, rows = run_sweep(seeds, workers, controller)
     sim = sum(r["sim_time_s"] or 0.0 for r in rows)
     physics_s, physics_sim = bare_physics(rows)
     sweep_rate = sim / cpu
     physics_rate = physics_sim / physics_s
+    # The physics of the sweep's own simulated time (bare_physics flies each row's time, to the step).
+    parts = cpu_by_part(rows, cpu, sim / physics_rate, PlantConfig().ctrl_dt_s, startup_cpu(workers))
     return {"episodes": len(rows), "wall_s": wall, "cpu_s": cpu, "workers": workers, "sim_s": sim,
             "sweep_rate": sweep_rate, "physics_rate": physics_rate, "ratio": sweep_rate / physics_rate,
-            "setup_s": sum(r.get("world_setup_s", 0.0) + r.get("plant_setup_s", 0.0) for r in rows)}
+            "setup_s": sum(r.get("world_setup_s", 0.0) + r.get("plant_setup_s", 0.0) for r in rows),
+            "parts": parts}
 
 
 def print_result(r: dict) -> None:
@@ -107,6 +157,14 @@ def print_result(r: dict) -> None:
           f"simulated s in {r['cpu_s']:.1f} CPU-s ({r['wall_s']:.1f} s wall) = {r['sweep_rate']:.0f} simulated s per "
           f"CPU-s (world and plant setup {r['setup_s']:.1f} s wall of it); bare mj_step on the same worlds "
           f"{r['physics_rate']:.0f} simulated s per CPU-s")
+    parts = r["parts"]
+    print("sweep CPU by part: " + ", ".join(f"{k} {v:.1f} s ({100 * v / r['cpu_s']:.0f} %)" for k, v in parts.items()))
+    allowed = parts["physics"] / TARGET
+    harness = parts["setup"] + parts["startup"] + parts["rest"]
+    print(f"sweep_over_physics >= {TARGET:g} allows {allowed:.1f} CPU-s in all: "
+          f"{allowed - parts['physics']:.1f} beyond the physics, against the controller's {parts['controller']:.1f} "
+          f"and the harness's {harness:.1f} (setup, start-up, rest); with a controller costing nothing the sweep "
+          f"would be at {parts['physics'] / (r['cpu_s'] - parts['controller']):.3f}")
     print(f"sweep_over_physics={r['ratio']:.3f}")
 
 

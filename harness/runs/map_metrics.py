@@ -71,6 +71,9 @@ def map_quality(true_polygons: list[np.ndarray], mapped_polygons: list[np.ndarra
     for t in truth:
         lo, hi = t.min(axis=0) - phantom_distance_m, t.max(axis=0) + phantom_distance_m
         idx = np.flatnonzero(np.all((cells >= lo) & (cells <= hi), axis=1))
+        idx, near, inside = _decided_by_discs(cells[idx], t, phantom_distance_m, idx)
+        far[near] = False
+        in_truth[inside] = True
         dist = point_polygon_distance(cells[idx], t)
         far[idx] &= dist > phantom_distance_m
         in_truth[idx] |= dist == 0.0
@@ -78,6 +81,36 @@ def map_quality(true_polygons: list[np.ndarray], mapped_polygons: list[np.ndarra
     near_m2 = float((~far).sum()) * resolution_m**2
     return {"map_coverage": coverage, "map_overapprox": near_m2 / covered_m2 if covered_m2 > 0 else None,
             "map_phantom_m2": float(far.sum()) * resolution_m**2}
+
+
+_DISC_MARGIN_M = 1e-6  # far above the rounding of distances at mission scale (~1e-14 m), far below a cell
+
+
+def _decided_by_discs(points: np.ndarray, polygon: np.ndarray, distance_m: float,
+                      idx: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Split ``idx`` (the indices of ``points``) by what two discs about the polygon's vertex mean c already
+    decide: the polygon lies within R of c and holds the disc of radius r about it (r: c's distance to the
+    nearest edge line), so a point at D from c is at least D - R and at most max(D - r, 0) from the polygon.
+    Returns (the indices still to measure, those surely within ``distance_m``, those surely inside). The
+    booleans equal the exact distance's (a margin of 1 um each way), and a cylinder's 32-gon (R - r =
+    0.5 % of R) leaves almost nothing to measure: the exact pass was most of the episode's row time."""
+    c = polygon.mean(axis=0)
+    a, b = polygon_edges(polygon)
+    edge = b - a
+    # Signed distance of c to each edge line (positive inside a counter-clockwise polygon).
+    inner = (edge[:, 0] * (c[1] - a[:, 1]) - edge[:, 1] * (c[0] - a[:, 0])) / np.hypot(edge[:, 0], edge[:, 1])
+    r = float(inner.min())
+    big_r = float(np.hypot(*(polygon - c).T).max())
+    d = np.hypot(points[:, 0] - c[0], points[:, 1] - c[1])
+    if r <= 0.0:  # degenerate: c on the boundary; no inner disc
+        r = 0.0
+    near = d - r < distance_m - _DISC_MARGIN_M  # the polygon is closer than distance_m
+    inside = d < r - _DISC_MARGIN_M
+    outside_far = d - big_r > distance_m + _DISC_MARGIN_M  # surely farther than distance_m: far stays True
+    # Surely near and surely outside (d > R): not far, not in the truth; what is neither is measured.
+    outside = d > big_r + _DISC_MARGIN_M
+    decided = inside | outside_far | (near & outside)
+    return idx[~decided], idx[near], idx[inside]
 
 
 def _ccw(polygon: np.ndarray, what: str) -> np.ndarray:
@@ -126,4 +159,12 @@ def _union_cells(polygons: list[np.ndarray], resolution_m: float) -> np.ndarray:
         keys.append(idx[inside])
     if not keys:
         return np.zeros((0, 2))
-    return (np.unique(np.concatenate(keys), axis=0) + 0.5) * resolution_m
+    idx = np.concatenate(keys)
+    # Rows as one integer each (column-major in a box that holds them all): np.unique on a 1-D array, the same
+    # lexicographic order as np.unique(axis=0) gives, at a tenth of its cost.
+    low = idx.min(axis=0)
+    rel = idx - low
+    height = int(rel[:, 1].max()) + 1 if len(rel) else 1
+    flat = np.unique(rel[:, 0] * height + rel[:, 1])
+    rows = np.stack([flat // height, flat % height], axis=1) + low
+    return (rows + 0.5) * resolution_m

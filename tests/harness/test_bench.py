@@ -35,3 +35,30 @@ def test_tolerance_study_tells_a_rerun_from_a_moved_start():
     assert same.verdict == EXACT
     assert rounding.verdict in (EXACT, WITHIN_TOLERANCE)
     assert moved.verdict == DIFFERS
+
+
+def test_decision_budget_is_what_the_target_ratio_leaves():
+    """At 0.7 a decision of 100 us of physics may take 142.9 us in all: with a plant adding 40 us the controller
+    gets 2.9 us, with a free plant 42.9 us; a plant adding 50 us leaves it less than nothing."""
+    import pytest
+
+    from harness.bench.closed_loop import decision_budget_us
+
+    assert decision_budget_us(100.0, 140.0, 0.7) == pytest.approx((100 / 0.7 - 140, 100 / 0.7 - 100))
+    assert decision_budget_us(100.0, 150.0, 0.7)[0] < 0.0
+
+
+def test_sweep_cpu_parts_add_up_to_the_measured_cpu():
+    """Physics, the controller's decisions (mean x count), setup, start-up and the rest sum to the sweep's CPU."""
+    import pytest
+
+    from harness.bench.sweep_cost import cpu_by_part
+
+    rows = [{"sim_time_s": 100.0, "control_ms_mean": 0.05, "world_setup_s": 0.03, "plant_setup_s": 0.002,
+             "controller_setup_s": 0.001},
+            {"sim_time_s": None, "control_ms_mean": None, "world_setup_s": 0.02, "plant_setup_s": 0.0,
+             "controller_setup_s": 0.0}]
+    parts = cpu_by_part(rows, cpu_s=2.0, physics_s=0.5, ctrl_dt_s=0.2, startup_s=0.8)
+    assert parts["controller"] == pytest.approx(500 * 0.05e-3)
+    assert parts["setup"] == pytest.approx(0.053)
+    assert sum(parts.values()) == pytest.approx(2.0)

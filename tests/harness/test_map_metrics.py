@@ -99,3 +99,61 @@ def test_bad_parameters_are_refused(kwargs, word):
 def test_degenerate_polygon_is_refused():
     with pytest.raises(ValueError, match="mapped_polygons"):
         map_quality([TRUE_SQUARE], [np.array([[0.0, 0.0], [1.0, 1.0]])], BOTTOM_HITS)
+
+
+def _areas_measured_everywhere(truth, mapped, distance_m=2.0, resolution_m=0.1):
+    """The near and covered cell counts with the exact distance of every cell: what the disc pruning replaces."""
+    from avoidance.geometry import convex_hull, point_polygon_distance
+    from harness.runs.map_metrics import _union_cells
+
+    cells = _union_cells([convex_hull(m) for m in mapped], resolution_m)
+    far, in_truth = np.ones(len(cells), dtype=bool), np.zeros(len(cells), dtype=bool)
+    for t in (convex_hull(t) for t in truth):
+        dist = point_polygon_distance(cells, t)
+        far &= dist > distance_m
+        in_truth |= dist == 0.0
+    return int((~far).sum()), int(in_truth.sum()), int(far.sum())
+
+
+def test_pruned_distances_give_the_areas_of_the_exact_pass():
+    """The row's map areas skip the exact distance where two discs about each true polygon decide it; on random
+    cylinders, boxes and maps around them (cells on and near the 2 m threshold included) the cell counts equal
+    those of measuring every cell."""
+    rng = np.random.default_rng(7)
+    for _ in range(30):
+        truth = []
+        for _ in range(3):
+            centre = rng.uniform(-10, 10, 2)
+            if rng.random() < 0.5:
+                truth.append(centre + ngon(rng.uniform(0.3, 3.0)))
+            else:
+                w, h, yaw = rng.uniform(0.2, 6.0), rng.uniform(0.2, 6.0), rng.uniform(0, math.pi)
+                rot = np.array([[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]])
+                truth.append(centre + rect(-w / 2, -h / 2, w / 2, h / 2) @ rot.T)
+        mapped = [t + rng.normal(0, 1.5, 2) + rng.normal(0, 0.5, t.shape) for t in truth]
+        mapped += [rect(x, y, x + rng.uniform(1, 6), y + rng.uniform(1, 6)) for x, y in rng.uniform(-12, 8, (2, 2))]
+        near, covered, far = _areas_measured_everywhere(truth, mapped)
+        q = map_quality(truth, mapped, np.zeros((0, 2)))
+        assert q["map_phantom_m2"] == pytest.approx(far * 0.01, abs=1e-12)
+        if covered:
+            assert q["map_overapprox"] == pytest.approx(near / covered, abs=1e-12)
+        else:
+            assert q["map_overapprox"] is None
+
+
+def test_union_cells_are_each_cell_once_in_lexicographic_order():
+    """The lattice cells of overlapping polygons (negative coordinates included): each once, sorted as
+    np.unique(axis=0) sorts them."""
+    from avoidance.geometry import convex_hull, points_in_convex_polygon
+    from harness.runs.map_metrics import _union_cells
+
+    rng = np.random.default_rng(3)
+    polys = [convex_hull(c + rng.normal(0, 2, (6, 2))) for c in rng.uniform(-20, 20, (8, 2))]
+    lo = np.floor(np.concatenate(polys).min(axis=0) / 0.1).astype(int) - 1
+    hi = np.ceil(np.concatenate(polys).max(axis=0) / 0.1).astype(int) + 1
+    ix, iy = np.meshgrid(np.arange(lo[0], hi[0]), np.arange(lo[1], hi[1]), indexing="ij")
+    centres = (np.stack([ix.ravel(), iy.ravel()], axis=1) + 0.5) * 0.1
+    inside = np.zeros(len(centres), dtype=bool)
+    for p in polys:
+        inside |= points_in_convex_polygon(centres, p)
+    np.testing.assert_array_equal(_union_cells(polys, 0.1), centres[inside])
