@@ -1,6 +1,6 @@
 <!--
   A low-cost torpedo AUV of the LAUV / Iver class: 1.8 m long, 0.18 m across, 45.0 kg dry, displacing
-  45.4 kg of sea water (capsule volume 0.0443 m^3 at 1025 kg/m^3): 0.4 kg (3.9 N) positively buoyant,
+  45.4 kg of sea water (capsule volume 0.0443 m^3 at 1025 kg/m^3): 0.39 kg (3.8 N) positively buoyant,
   like the paper's vehicles, so a dead vehicle surfaces.
 
   MuJoCo's fluid model gives drag but no buoyancy. Buoyancy is body gravcomp on `hull` (an upward force
@@ -17,7 +17,7 @@
   (+-25 N, a T200-class thruster), bow and stern tunnel thrusters for yaw (+-15 N each, 1.15 m apart:
   up to 17 N m), vertical thrusters fore and aft for depth and pitch (+-15 N each).
   The echo sounder is a rangefinder on the bow camera `echo_sounder`: 7 x 7 rays over a 10 degree field of
-  view, of which the harness keeps the 37 inside the 10 degree cone. Names are spelled in harness/names.py.
+  view, of which the harness keeps the 37 inside the 10 degree cone. Names are spelled in harness/sim/names.py.
   The world builder attaches this model under a frame and gives the frame its free joint (dm_control's
   pattern for free bodies), so the hull has 6 degrees of freedom.
 -->

@@ -193,10 +193,12 @@ def main(argv: list[str]) -> int:
     ctrl_us = statistics.median(c - b for b, c in zip(per["b"], per["c"], strict=True))
     budget, free_plant = decision_budget_us(physics_us, physics_us + plant_us)
     times = sorted(decisions)
+    heavy = [x for x in times if x > 100e-6]  # the plans and mapping batches
     print(f"per decision ({config.ctrl_dt_s * 1e3:g} ms simulated): physics {physics_us:.0f} us, plant +{plant_us:.0f} "
           f"us, controller ({args.controller}) +{ctrl_us:.0f} us (its decisions alone: median "
           f"{statistics.median(times) * 1e6:.0f} us, mean {statistics.fmean(times) * 1e6:.0f}, p99 "
-          f"{times[int(0.99 * (len(times) - 1))] * 1e6:.0f})")
+          f"{times[int(0.99 * (len(times) - 1))] * 1e6:.0f}; the {len(heavy)} over 100 us hold "
+          f"{100 * sum(heavy) / sum(times):.0f} % of their time)")
     print(f"closed_loop_over_physics >= {TARGET:g} leaves the controller {budget:.0f} us a decision with this plant, "
           f"{free_plant:.0f} us with a plant costing nothing beyond the physics")
     print(f"closed_loop_over_physics={ratio['c']:.3f}")
