@@ -160,11 +160,13 @@ def _union_cells(polygons: list[np.ndarray], resolution_m: float) -> np.ndarray:
     if not keys:
         return np.zeros((0, 2))
     idx = np.concatenate(keys)
+    if len(idx) == 0:  # polygons too small to hold a cell centre
+        return np.zeros((0, 2))
     # Rows as one integer each (column-major in a box that holds them all): np.unique on a 1-D array, the same
     # lexicographic order as np.unique(axis=0) gives, at a tenth of its cost.
     low = idx.min(axis=0)
     rel = idx - low
-    height = int(rel[:, 1].max()) + 1 if len(rel) else 1
+    height = int(rel[:, 1].max()) + 1
     flat = np.unique(rel[:, 0] * height + rel[:, 1])
     rows = np.stack([flat // height, flat % height], axis=1) + low
     return (rows + 0.5) * resolution_m

@@ -157,3 +157,10 @@ def test_union_cells_are_each_cell_once_in_lexicographic_order():
     for p in polys:
         inside |= points_in_convex_polygon(centres, p)
     np.testing.assert_array_equal(_union_cells(polys, 0.1), centres[inside])
+
+
+def test_a_map_too_small_to_hold_a_cell_has_no_area():
+    """A mapped sliver holding no lattice cell centre: no phantom area, no covered area (not an error)."""
+    sliver = np.array([[0.51, 0.51], [0.54, 0.51], [0.52, 0.53]])  # between the centres 0.45 and 0.55
+    q = map_quality([TRUE_SQUARE], [sliver], BOTTOM_HITS)
+    assert q["map_phantom_m2"] == 0.0 and q["map_overapprox"] is None
