@@ -61,12 +61,17 @@ forkserver._forkserver._stop()
 """
 
 
+def _children_cpu_s() -> float:
+    """CPU seconds (user + system) of this process's waited-for children so far."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
 def startup_cpu(workers: int) -> float:
     """CPU seconds of a sweep's start-up with no episode: what ``run_pool`` starts, in a child like the sweep's."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    before = _children_cpu_s()
     subprocess.run([sys.executable, "-c", _STARTUP, str(workers)], check=True, capture_output=True)
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+    return _children_cpu_s() - before
 
 
 def run_sweep(seeds: str, workers: int, controller: str = "paper", suites=SUITES) -> tuple[float, float, list[dict]]:
@@ -79,15 +84,14 @@ def run_sweep(seeds: str, workers: int, controller: str = "paper", suites=SUITES
         args = [a for s in suites for a in ("--suite", s)]
         args += ["--seeds", seeds, "--controller", controller, "--plant", "mujoco", "--workers", str(workers),
                  "--out", tmp, "--quiet"]
-        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        before = _children_cpu_s()
         start = time.perf_counter()
         done = subprocess.run([sys.executable, "-c", _CHILD, *args], env=env, capture_output=True, text=True)
         wall = time.perf_counter() - start
-        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = _children_cpu_s() - before
         if done.returncode != 0:
             raise RuntimeError(f"the sweep failed with exit status {done.returncode}: {done.stderr[-500:]}")
         rows = [json.loads(line) for line in (pathlib.Path(tmp) / EPISODES).read_text().splitlines()]
-    cpu = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
     return cpu, wall, rows
 
 
@@ -148,15 +152,14 @@ def sweep_over_physics(seeds: str, workers: int, controller: str = "paper") -> d
     parts = cpu_by_part(rows, cpu, sim / physics_rate, PlantConfig().ctrl_dt_s, startup_cpu(workers))
     return {"episodes": len(rows), "wall_s": wall, "cpu_s": cpu, "workers": workers, "sim_s": sim,
             "sweep_rate": sweep_rate, "physics_rate": physics_rate, "ratio": sweep_rate / physics_rate,
-            "setup_s": sum(r.get("world_setup_s", 0.0) + r.get("plant_setup_s", 0.0) for r in rows),
             "parts": parts}
 
 
 def print_result(r: dict) -> None:
     print(f"sweep: {r['episodes']} episodes ({', '.join(SUITES)}, --workers {r['workers']}), {r['sim_s']:.0f} "
           f"simulated s in {r['cpu_s']:.1f} CPU-s ({r['wall_s']:.1f} s wall) = {r['sweep_rate']:.0f} simulated s per "
-          f"CPU-s (world and plant setup {r['setup_s']:.1f} s wall of it); bare mj_step on the same worlds "
-          f"{r['physics_rate']:.0f} simulated s per CPU-s")
+          f"CPU-s (world, plant and controller setup {r['parts']['setup']:.1f} s wall of it); bare mj_step on the "
+          f"same worlds {r['physics_rate']:.0f} simulated s per CPU-s")
     parts = r["parts"]
     print("sweep CPU by part: " + ", ".join(f"{k} {v:.1f} s ({100 * v / r['cpu_s']:.0f} %)" for k, v in parts.items()))
     allowed = parts["physics"] / TARGET
