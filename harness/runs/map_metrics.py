@@ -99,11 +99,9 @@ def _decided_by_discs(points: np.ndarray, polygon: np.ndarray, distance_m: float
     edge = b - a
     # Signed distance of c to each edge line (positive inside a counter-clockwise polygon).
     inner = (edge[:, 0] * (c[1] - a[:, 1]) - edge[:, 1] * (c[0] - a[:, 0])) / np.hypot(edge[:, 0], edge[:, 1])
-    r = float(inner.min())
+    r = max(float(inner.min()), 0.0)  # 0: a degenerate polygon, c on its boundary, no inner disc
     big_r = float(np.hypot(*(polygon - c).T).max())
     d = np.hypot(points[:, 0] - c[0], points[:, 1] - c[1])
-    if r <= 0.0:  # degenerate: c on the boundary; no inner disc
-        r = 0.0
     near = d - r < distance_m - _DISC_MARGIN_M  # the polygon is closer than distance_m
     inside = d < r - _DISC_MARGIN_M
     outside_far = d - big_r > distance_m + _DISC_MARGIN_M  # surely farther than distance_m: far stays True
